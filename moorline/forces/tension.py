@@ -1,0 +1,51 @@
+"""Elastic (and optional structural-damping) tension of the massless axial springs.
+
+Eq. 2-3 (tension), Eq. 15-17 (stiffness), Xiong et al. 2016. A segment shorter than its
+unstretched length carries no tension: a mooring line cannot push (REFERENCE.md section 1).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..banded import BlockTridiagonal
+from ..mesh import Mesh
+from . import NodalLoad, SegmentGeometry
+
+
+def segment_tension(mesh: Mesh, geom: SegmentGeometry,
+                    velocities: np.ndarray | None = None) -> np.ndarray:
+    """Tension of every segment [N]: ``EA (l - L)/L + c dl/dt / L`` while taut, else 0."""
+    strain = geom.length / mesh.length - 1.0
+    tension = mesh.axial_stiffness * strain
+    if velocities is not None:
+        rate = np.einsum("ij,ij->i", np.diff(velocities, axis=0), geom.tangent) / mesh.length
+        tension = tension + mesh.axial_damping * rate
+    return np.where(strain > 0.0, tension, 0.0)
+
+
+def tension_load(mesh: Mesh, geom: SegmentGeometry,
+                 velocities: np.ndarray | None = None) -> tuple[np.ndarray, NodalLoad]:
+    """Segment tensions and the nodal forces they exert, with Jacobians.
+
+    Returns
+    -------
+    tension : ndarray (n_seg,)  [N]
+    load : NodalLoad
+        ``force``: +T tau on the padeye-side node, -T tau on the other (Eq. 3).
+        ``dfdy``: Eq. 15-17, ``K = (EA/L) tau tau^T + (T/l) (I - tau tau^T)`` per segment.
+        ``dfdv``: ``(c/L) tau tau^T`` from the axial damping, when velocities are given.
+    """
+    tension = segment_tension(mesh, geom, velocities)
+    pulling = tension[:, None] * geom.tangent
+    force = np.zeros((mesh.n_nodes, 3))
+    force[:-1] += pulling
+    force[1:] -= pulling
+    taut = (geom.length > mesh.length).astype(float)
+    tt = geom.tangent[:, :, None] * geom.tangent[:, None, :]
+    k = ((taut * mesh.axial_stiffness / mesh.length)[:, None, None] * tt
+         + (tension / geom.length)[:, None, None] * geom.transverse_projector())
+    load = NodalLoad(force, dfdy=BlockTridiagonal.from_segments(-k, k, k, -k))
+    if velocities is not None:
+        c = (taut * mesh.axial_damping / mesh.length)[:, None, None] * tt
+        load.dfdv = BlockTridiagonal.from_segments(-c, c, c, -c)
+    return tension, load

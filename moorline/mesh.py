@@ -1,0 +1,87 @@
+"""Discretisation of a line into lumped-mass segments (Section 2, Fig. 2 of the paper)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .model import LineModel
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """Per-segment properties of a discretised line, segment j joining nodes j and j+1.
+
+    Attributes (arrays of length n_segments unless noted)
+    ----------
+    length : [m] unstretched segment length L_j.
+    axial_stiffness : [N] EA.
+    diameter : [m] D.
+    dry_mass : [kg/m] mass per length in air.
+    weight : [N/m] submerged weight per length (Eq. 4).
+    cdn, cdt, can, cat : Morison coefficients.
+    axial_damping : [N s] structural damping c.
+    section : index of the section each segment belongs to.
+    """
+
+    length: np.ndarray
+    axial_stiffness: np.ndarray
+    diameter: np.ndarray
+    dry_mass: np.ndarray
+    weight: np.ndarray
+    cdn: np.ndarray
+    cdt: np.ndarray
+    can: np.ndarray
+    cat: np.ndarray
+    axial_damping: np.ndarray
+    section: np.ndarray
+
+    @property
+    def n_segments(self) -> int:
+        return len(self.length)
+
+    @property
+    def n_nodes(self) -> int:
+        return len(self.length) + 1
+
+    def lumped(self, per_segment: np.ndarray) -> np.ndarray:
+        """Lump a per-segment quantity half on each end node (Fig. 4), shape (n_nodes,)."""
+        half = 0.5 * per_segment
+        out = np.zeros(self.n_nodes)
+        out[:-1] += half
+        out[1:] += half
+        return out
+
+    @property
+    def arc_length(self) -> np.ndarray:
+        """Unstretched arc length of each node from the padeye [m], shape (n_nodes,)."""
+        return np.concatenate([[0.0], np.cumsum(self.length)])
+
+
+def _cuts(start: float, stop: float, fine_end: float, fine: float, coarse: float) -> list[float]:
+    """Segment lengths for the arc interval [start, stop] of one section."""
+    pieces = []
+    split = min(max(fine_end, start), stop)
+    for a, b, longest in ((start, split, fine), (split, stop, coarse)):
+        if b - a > 1e-9:
+            n = max(1, math.ceil((b - a) / longest - 1e-9))
+            pieces += [(b - a) / n] * n
+    return pieces
+
+
+def discretise(model: LineModel) -> Mesh:
+    """Cut ``model`` into segments, finer over the first ``mesh.fine_length`` m (padeye side)."""
+    g = model.environment.gravity
+    rows = []
+    start = 0.0
+    for index, sec in enumerate(model.sections):
+        stop = start + sec.length
+        for length in _cuts(start, stop, model.mesh.fine_length,
+                            model.mesh.fine_segment_length, sec.segment_length):
+            rows.append((length, sec.axial_stiffness, sec.diameter, sec.dry_mass,
+                         sec.wet_mass * g, sec.cdn, sec.cdt, sec.can, sec.cat,
+                         sec.axial_damping, index))
+        start = stop
+    cols = np.array(rows, dtype=float).T
+    return Mesh(*cols[:-1], section=cols[-1].astype(int))

@@ -1,0 +1,182 @@
+"""Static equilibrium by Newton-Raphson (Eq. 13-14, Xiong et al. 2016).
+
+``F(y) = T + W + F_soil (+ seabed, + current drag) = 0`` at the interior nodes, the padeye and
+the fairlead held; Jacobian ``J = K_Te + K_S`` (Eq. 15-25), block tridiagonal, solved banded
+at a cost linear in the number of segments. Each Newton step is limited in length and
+backtracked until the force residual decreases.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .banded import BlockTridiagonal, banded_solver
+from .catenary import initial_positions
+from .errors import ConvergenceError
+from .forces import NodalLoad, SegmentGeometry
+from .forces.morison import drag_load
+from .forces.seabed import seabed_load
+from .forces.soil import Embedment, embedment, static_soil_load
+from .forces.tension import tension_load
+from .forces.weight import weight_load
+from .mesh import Mesh, discretise
+from .model import LineModel
+from .results import LineResult, line_result
+
+#: Default convergence tolerance: largest nodal residual / largest segment tension.
+TOLERANCE = 1e-6
+MAX_STEP = 0.5
+
+
+@dataclass
+class StaticForces:
+    """Nodal forces of a static state, by effect, with their total and Jacobian."""
+
+    tension: np.ndarray                 # (n_seg,) [N]
+    embedment: Embedment
+    loads: dict[str, NodalLoad]         # "tension", "weight", "soil", "seabed", "current"
+    total: np.ndarray                   # (n_nodes, 3) [N]
+    jacobian: BlockTridiagonal          # dF/dy [N/m]
+
+
+def static_forces(model: LineModel, mesh: Mesh, positions: np.ndarray) -> StaticForces:
+    """Evaluate every static load at ``positions`` (n_nodes, 3)."""
+    geom = SegmentGeometry.of(positions)
+    mudline = model.environment.mudline
+    emb = embedment(mesh, model.soil, mudline, positions)
+    tension, tension_nodes = tension_load(mesh, geom)
+    loads = {"tension": tension_nodes, "weight": weight_load(mesh)}
+    if model.soil is not None:
+        taut = geom.length > mesh.length
+        dtension = np.where(taut, mesh.axial_stiffness / mesh.length, 0.0)[:, None] * geom.tangent
+        loads["soil"] = static_soil_load(mesh, model.soil, emb, geom, tension, dtension)[1]
+    else:
+        loads["seabed"] = seabed_load(mesh, model.seabed, mudline, positions)
+    current = model.environment.current
+    if current is not None:
+        mid = 0.5 * (positions[:-1, 2] + positions[1:, 2])
+        loads["current"] = drag_load(mesh, geom, 1.0 - emb.fraction,
+                                     model.environment.water_density, current.at(mid),
+                                     np.zeros_like(positions))
+    total = sum(load.force for load in loads.values())
+    jacobian = BlockTridiagonal.zeros(mesh.n_nodes)
+    for load in loads.values():
+        if load.dfdy is not None:
+            jacobian += load.dfdy
+    return StaticForces(tension, emb, loads, total, jacobian)
+
+
+def force_scale(mesh: Mesh, tension: np.ndarray) -> float:
+    """Force against which residuals are judged [N]: the largest tension, at least the
+    weight of the heaviest segment (a line with no tension still has to carry itself)."""
+    return float(max(np.max(tension), np.max(np.abs(mesh.weight * mesh.length)), 1.0))
+
+
+def solve_static(model: LineModel, fairlead=None, *, mesh: Mesh | None = None,
+                 initial: np.ndarray | None = None, tolerance: float = TOLERANCE,
+                 max_iterations: int = 200) -> LineResult:
+    """Static equilibrium of ``model`` with its fairlead at ``fairlead``.
+
+    Parameters
+    ----------
+    fairlead : array_like (3,), optional  [m]  defaults to ``model.fairlead``.
+    mesh : Mesh, optional  defaults to ``discretise(model)``.
+    initial : ndarray (n_nodes, 3), optional  [m]  starting positions (warm start); the
+        catenary of :mod:`moorline.catenary` by default. Its end nodes are replaced by the
+        padeye and the fairlead.
+    tolerance : float  converged when the largest nodal force residual is at most
+        ``tolerance`` times the largest segment tension.
+
+    Raises
+    ------
+    ConvergenceError  after ``max_iterations``, with the iterations and residual reached.
+    """
+    fairlead = model.fairlead if fairlead is None else model.check_fairlead(fairlead)
+    mesh = discretise(model) if mesh is None else mesh
+    if initial is None:
+        y = initial_positions(model, mesh, fairlead)
+    else:
+        y = np.array(initial, dtype=float)
+        y[0], y[-1] = model.anchor, fairlead
+    state = static_forces(model, mesh, y)
+    max_step = MAX_STEP * float(np.max(mesh.length))
+    damping = 1.0
+    for iteration in range(max_iterations + 1):
+        residual = state.total[1:-1]
+        res_max = float(np.max(np.abs(residual))) if len(residual) else 0.0
+        if res_max <= tolerance * force_scale(mesh, state.tension):
+            return _result(model, mesh, y, state, iteration, res_max)
+        if iteration == max_iterations:
+            break
+        y, state, damping = _damped_newton_step(model, mesh, y, state, max_step,
+                                                min(1.0, 4.0 * damping))
+    raise ConvergenceError(
+        f"static solve of {model.name or 'line'} did not converge in {max_iterations} "
+        f"iterations: largest residual {res_max:.4g} N "
+        f"(tolerance {tolerance * force_scale(mesh, state.tension):.4g} N)",
+        iterations=max_iterations, residual=res_max)
+
+
+def _damped_newton_step(model, mesh, y, state, max_step, damping, min_damping=1e-4):
+    """One Newton step damped by Deuflhard's natural monotonicity test.
+
+    The step ``dy = -J^-1 F`` is accepted at a fraction ``lam`` when the simplified Newton
+    correction there, ``J^-1 F(y + lam dy)`` with the same J, is shorter than
+    ``(1 - lam/4) |dy|``. Measured in metres, the test is unaffected by the stiff axial
+    springs that make the raw force residual a poor guide; the step is also capped at
+    ``max_step`` per node.
+    """
+    solve = _factorised(state.jacobian)
+    step = _pad(solve(-state.total[1:-1]))
+    longest = float(np.max(np.linalg.norm(step, axis=1)))
+    if longest > max_step:
+        step *= max_step / longest
+    size = np.linalg.norm(step)
+    lam = damping
+    while True:
+        trial = y + lam * step
+        trial_state = static_forces(model, mesh, trial)
+        correction = np.linalg.norm(solve(-trial_state.total[1:-1]))
+        if correction <= (1.0 - 0.25 * lam) * size or lam <= min_damping:
+            return trial, trial_state, lam
+        lam = max(0.5 * lam, min_damping)
+
+
+def _pad(interior: np.ndarray) -> np.ndarray:
+    full = np.zeros((len(interior) + 2, 3))
+    full[1:-1] = interior
+    return full
+
+
+def _factorised(jacobian: BlockTridiagonal):
+    """A solver ``rhs -> J^-1 rhs`` for the interior nodes, factorised once; directions with
+    no stiffness (slack segments) get a small diagonal floor."""
+    diag = np.einsum("nii->ni", jacobian.diag)
+    floor = 1e-9 * float(np.max(np.abs(diag))) if diag.size else 1.0
+    weak = np.abs(diag) < floor
+    if np.any(weak):
+        jacobian = BlockTridiagonal(jacobian.diag.copy(), jacobian.upper, jacobian.lower)
+        idx = np.nonzero(weak)
+        jacobian.diag[idx[0], idx[1], idx[1]] -= floor
+    return banded_solver(jacobian)
+
+
+def _result(model, mesh, y, state, iterations, residual) -> LineResult:
+    return line_result(y, state.tension, state.total, state.embedment.fraction, mesh.length,
+                       model.environment.mudline, iterations=iterations, residual=residual)
+
+
+def stiffness_curve(model: LineModel, xs: np.ndarray, *, mesh: Mesh | None = None,
+                    tolerance: float = TOLERANCE) -> list[LineResult]:
+    """Static solutions with the fairlead moved to each x of ``xs`` (y, z kept), the paper's
+    Fig. 13; each solve starts from the previous solution."""
+    mesh = discretise(model) if mesh is None else mesh
+    results, previous = [], None
+    for x in xs:
+        fairlead = model.fairlead.copy()
+        fairlead[0] = x
+        res = solve_static(model, fairlead, mesh=mesh, initial=previous, tolerance=tolerance)
+        results.append(res)
+        previous = res.positions
+    return results
