@@ -18,7 +18,7 @@ from .forces import NodalLoad, SegmentGeometry
 from .forces.morison import drag_load
 from .forces.seabed import seabed_load
 from .forces.soil import Embedment, embedment, static_soil_load
-from .forces.tension import tension_load
+from .forces.tension import tension_gradient, tension_load
 from .forces.weight import weight_load
 from .mesh import Mesh, discretise
 from .model import LineModel
@@ -35,6 +35,7 @@ class StaticForces:
 
     tension: np.ndarray                 # (n_seg,) [N]
     embedment: Embedment
+    soil: np.ndarray | None             # (n_seg, 3) [N] segment soil forces
     loads: dict[str, NodalLoad]         # "tension", "weight", "soil", "seabed", "current"
     total: np.ndarray                   # (n_nodes, 3) [N]
     jacobian: BlockTridiagonal          # dF/dy [N/m]
@@ -47,10 +48,10 @@ def static_forces(model: LineModel, mesh: Mesh, positions: np.ndarray) -> Static
     emb = embedment(mesh, model.soil, mudline, positions)
     tension, tension_nodes = tension_load(mesh, geom)
     loads = {"tension": tension_nodes, "weight": weight_load(mesh)}
+    soil = None
     if model.soil is not None:
-        taut = geom.length > mesh.length
-        dtension = np.where(taut, mesh.axial_stiffness / mesh.length, 0.0)[:, None] * geom.tangent
-        loads["soil"] = static_soil_load(mesh, model.soil, emb, geom, tension, dtension)[1]
+        soil, loads["soil"] = static_soil_load(mesh, model.soil, emb, geom, tension,
+                                               tension_gradient(mesh, geom))
     else:
         loads["seabed"] = seabed_load(mesh, model.seabed, mudline, positions)
     current = model.environment.current
@@ -64,7 +65,7 @@ def static_forces(model: LineModel, mesh: Mesh, positions: np.ndarray) -> Static
     for load in loads.values():
         if load.dfdy is not None:
             jacobian += load.dfdy
-    return StaticForces(tension, emb, loads, total, jacobian)
+    return StaticForces(tension, emb, soil, loads, total, jacobian)
 
 
 def force_scale(mesh: Mesh, tension: np.ndarray) -> float:
@@ -83,8 +84,9 @@ def solve_static(model: LineModel, fairlead=None, *, mesh: Mesh | None = None,
     fairlead : array_like (3,), optional  [m]  defaults to ``model.fairlead``.
     mesh : Mesh, optional  defaults to ``discretise(model)``.
     initial : ndarray (n_nodes, 3), optional  [m]  starting positions (warm start); the
-        catenary of :mod:`moorline.catenary` by default. Its end nodes are replaced by the
-        padeye and the fairlead.
+        catenary of :mod:`moorline.catenary` by default. Where its end nodes are not at the
+        padeye and the fairlead, every node is moved by the ends' displacements weighted by
+        its arc length (so that no segment starts crushed or overstretched).
     tolerance : float  converged when the largest nodal force residual is at most
         ``tolerance`` times the largest segment tension.
 
@@ -98,7 +100,8 @@ def solve_static(model: LineModel, fairlead=None, *, mesh: Mesh | None = None,
         y = initial_positions(model, mesh, fairlead)
     else:
         y = np.array(initial, dtype=float)
-        y[0], y[-1] = model.anchor, fairlead
+        share = mesh.arc_length / mesh.arc_length[-1]        # move the nodes with the ends
+        y += np.outer(1.0 - share, model.anchor - y[0]) + np.outer(share, fairlead - y[-1])
     state = static_forces(model, mesh, y)
     max_step = MAX_STEP * float(np.max(mesh.length))
     damping = 1.0
@@ -170,13 +173,19 @@ def _result(model, mesh, y, state, iterations, residual) -> LineResult:
 def stiffness_curve(model: LineModel, xs: np.ndarray, *, mesh: Mesh | None = None,
                     tolerance: float = TOLERANCE) -> list[LineResult]:
     """Static solutions with the fairlead moved to each x of ``xs`` (y, z kept), the paper's
-    Fig. 13; each solve starts from the previous solution."""
+    Fig. 13; each solve starts from the previous solution (from the catenary guess where
+    that start does not converge)."""
     mesh = discretise(model) if mesh is None else mesh
     results, previous = [], None
     for x in xs:
         fairlead = model.fairlead.copy()
         fairlead[0] = x
-        res = solve_static(model, fairlead, mesh=mesh, initial=previous, tolerance=tolerance)
+        try:
+            res = solve_static(model, fairlead, mesh=mesh, initial=previous, tolerance=tolerance)
+        except ConvergenceError:
+            if previous is None:
+                raise
+            res = solve_static(model, fairlead, mesh=mesh, tolerance=tolerance)
         results.append(res)
         previous = res.positions
     return results

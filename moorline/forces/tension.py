@@ -23,8 +23,15 @@ def segment_tension(mesh: Mesh, geom: SegmentGeometry,
     return np.where(strain > 0.0, tension, 0.0)
 
 
-def tension_load(mesh: Mesh, geom: SegmentGeometry,
-                 velocities: np.ndarray | None = None) -> tuple[np.ndarray, NodalLoad]:
+def tension_gradient(mesh: Mesh, geom: SegmentGeometry) -> np.ndarray:
+    """dT/dy of the fairlead-side node of every segment (= -dT/dy of the other) [N/m],
+    shape (n_seg, 3): ``(EA/L) tau`` while taut, zero while slack."""
+    taut = geom.length > mesh.length
+    return np.where(taut, mesh.axial_stiffness / mesh.length, 0.0)[:, None] * geom.tangent
+
+
+def tension_load(mesh: Mesh, geom: SegmentGeometry, velocities: np.ndarray | None = None,
+                 *, slack_tangent: bool = True) -> tuple[np.ndarray, NodalLoad]:
     """Segment tensions and the nodal forces they exert, with Jacobians.
 
     Returns
@@ -34,6 +41,10 @@ def tension_load(mesh: Mesh, geom: SegmentGeometry,
         ``force``: +T tau on the padeye-side node, -T tau on the other (Eq. 3).
         ``dfdy``: Eq. 15-17, ``K = (EA/L) tau tau^T + (T/l) (I - tau tau^T)`` per segment.
         ``dfdv``: ``(c/L) tau tau^T`` from the axial damping, when velocities are given.
+        With ``slack_tangent`` (default) a slack segment keeps its axial stiffness
+        ``(EA/L) tau tau^T`` in the Jacobian: the exact tangent there is zero, which leaves
+        Newton no direction to re-tension it (a Newton Jacobian need not be exact, Low &
+        Langley 2006; the residual is). ``slack_tangent=False`` gives the exact derivative.
     """
     tension = segment_tension(mesh, geom, velocities)
     pulling = tension[:, None] * geom.tangent
@@ -41,8 +52,9 @@ def tension_load(mesh: Mesh, geom: SegmentGeometry,
     force[:-1] += pulling
     force[1:] -= pulling
     taut = (geom.length > mesh.length).astype(float)
+    stiff = np.ones_like(taut) if slack_tangent else taut
     tt = geom.tangent[:, :, None] * geom.tangent[:, None, :]
-    k = ((taut * mesh.axial_stiffness / mesh.length)[:, None, None] * tt
+    k = ((stiff * mesh.axial_stiffness / mesh.length)[:, None, None] * tt
          + (tension / geom.length)[:, None, None] * geom.transverse_projector())
     load = NodalLoad(force, dfdy=BlockTridiagonal.from_segments(-k, k, k, -k))
     if velocities is not None:

@@ -1,0 +1,145 @@
+"""Command line: ``moorline cases | static | stiffness`` (``python -m moorline --help``).
+
+One ``_cmd_<name>(args)`` function per subcommand, registered in :func:`build_parser`;
+heavy imports happen inside the commands. Configuration errors exit with status 2 and
+solver convergence failures with status 1, each as one ``moorline: error: ...`` line on
+stderr.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Sequence
+
+from .errors import ConfigError, ConvergenceError
+
+KN = 1e3
+
+
+def _cmd_cases(args: argparse.Namespace) -> int:
+    from .io import bundled_cases
+
+    cases = bundled_cases()
+    width = max(len(name) for name, _ in cases)
+    for name, description in cases:
+        print(f"{name:<{width}}  {description}")
+    return 0
+
+
+def _cmd_static(args: argparse.Namespace) -> int:
+    from .io import load_config
+    from .statics import solve_static
+
+    model = load_config(args.config)
+    result = solve_static(model, args.fairlead)
+    if args.plot:
+        from .plots import plot_profile
+        plot_profile(result, model, args.plot)
+    if args.json:
+        print(json.dumps({"case": model.name, **result.to_dict()}))
+        return 0
+    fairlead = result.positions[-1]
+    print(f"{model.name}: fairlead at ({fairlead[0]:g}, {fairlead[1]:g}, {fairlead[2]:g}) m")
+    print(f"{'':<10}{'Fx kN':>12}{'Fy kN':>12}{'Fz kN':>12}{'total kN':>12}")
+    for label, force in (("fairlead", result.fairlead_force), ("anchor", result.anchor_force),
+                         ("TDP", result.tdp_force)):
+        total = float((force @ force) ** 0.5) / KN
+        f = force.round(-2) / KN + 0.0  # + 0.0: no "-0.0" for rounding noise
+        print(f"{label:<10}{f[0]:12.1f}{f[1]:12.1f}{f[2]:12.1f}{total:12.1f}")
+    tdp = result.tdp_position.round(3) + 0.0
+    print(f"TDP position      ({tdp[0]:.3f}, {tdp[1]:.3f}, {tdp[2]:.3f}) m")
+    print(f"embedded length   {result.embedded_length:.3f} m "
+          f"(unstretched {result.embedded_unstretched_length:.3f} m)")
+    print(f"iterations        {result.iterations}, residual {result.residual:.3g} N")
+    return 0
+
+
+def _cmd_stiffness(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .io import load_config
+    from .statics import stiffness_curve
+
+    model = load_config(args.config)
+    xs = np.linspace(*args.x)
+    results = stiffness_curve(model, xs)
+    if args.plot:
+        from .plots import plot_stiffness
+        plot_stiffness(xs, results, args.plot)
+    fairlead = [r.fairlead_tension for r in results]
+    anchor = [r.anchor_tension for r in results]
+    tdp_x = [float(r.tdp_position[0]) for r in results]
+    if args.json:
+        print(json.dumps({"case": model.name, "x": xs.tolist(), "fairlead_tension": fairlead,
+                          "anchor_tension": anchor, "tdp_x": tdp_x}))
+        return 0
+    print(f"{'x m':>10}{'fairlead kN':>14}{'anchor kN':>14}{'TDP x m':>10}")
+    for row in zip(xs, fairlead, anchor, tdp_x):
+        print(f"{row[0]:10.3f}{row[1] / KN:14.1f}{row[2] / KN:14.1f}{row[3]:10.3f}")
+    return 0
+
+
+def _x_range(text: str) -> tuple[float, float, int]:
+    """Parse ``FROM:TO:N`` into the arguments of ``numpy.linspace``."""
+    try:
+        start, stop, count = text.split(":")
+        parsed = float(start), float(stop), int(count)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected FROM:TO:N, e.g. 190:210:5") from None
+    if parsed[2] < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: N must be >= 1")
+    return parsed
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser, one subparser per ``_cmd_<name>`` function."""
+    parser = argparse.ArgumentParser(
+        prog="moorline", description="Lumped-mass mooring line with embedded anchor chain "
+                                     "(Xiong, Yang & Zhao 2016). Forces in the output are the "
+                                     "line's forces on the fairlead/padeye, in the global frame "
+                                     "(z = 0 at still water, z up).")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    cases = commands.add_parser("cases", help="list the bundled cases")
+    cases.set_defaults(func=_cmd_cases)
+
+    config_help = "a bundled case name (see `moorline cases`), a .toml or a MoorDyn .dat file"
+    static = commands.add_parser("static", help="static equilibrium: end forces, TDP")
+    static.add_argument("config", metavar="CASE_OR_FILE", help=config_help)
+    static.add_argument("--fairlead", nargs=3, type=float, metavar=("X", "Y", "Z"),
+                        help="fairlead position [m] (default: the configuration's)")
+    static.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
+    static.add_argument("--plot", metavar="FILE.png", help="draw the line profile")
+    static.set_defaults(func=_cmd_static)
+
+    stiffness = commands.add_parser("stiffness", help="tensions vs fairlead x (Fig. 13)")
+    stiffness.add_argument("config", metavar="CASE_OR_FILE", help=config_help)
+    stiffness.add_argument("--x", type=_x_range, required=True, metavar="FROM:TO:N",
+                           help="N fairlead x positions [m] from FROM to TO")
+    stiffness.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
+    stiffness.add_argument("--plot", metavar="FILE.png", help="draw the tension curves")
+    stiffness.set_defaults(func=_cmd_stiffness)
+    return parser
+
+
+def _fail(message: str, status: int) -> int:
+    print(f"moorline: error: {' '.join(message.split())}", file=sys.stderr)
+    return status
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status."""
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except ConfigError as exc:
+        return _fail(str(exc), 2)
+    except ConvergenceError as exc:
+        return _fail(str(exc), 1)
+    except ImportError as exc:
+        if exc.name != "matplotlib":
+            raise
+        return _fail(str(exc), 1)
+    except OSError as exc:
+        return _fail(str(exc), 1)

@@ -1,0 +1,6 @@
+"""Dynamics: the stepping API (:class:`LineSimulator`) and its time-integration schemes."""
+from .paths import FairleadPath
+from .schemes import SCHEMES, Scheme, make_scheme
+from .simulator import LineSimulator, SimulatorState
+
+__all__ = ["FairleadPath", "LineSimulator", "SCHEMES", "Scheme", "SimulatorState", "make_scheme"]

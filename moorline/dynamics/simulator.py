@@ -1,0 +1,254 @@
+"""The stepping API a co-simulation master drives (Section 3.2, Xiong et al. 2016).
+
+A :class:`LineSimulator` starts from the static equilibrium and advances the line from t to
+t + dt given the fairlead position at t + dt, with internal steps no longer than ``dt_max``;
+each internal step is solved by Newton-Raphson on the block-banded system (Eq. 28-29).
+"""
+from __future__ import annotations
+
+import io
+import math
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+
+from ..banded import banded_solver
+from ..errors import ConfigError, ConvergenceError
+from ..mesh import Mesh, discretise
+from ..model import LineModel
+from ..results import LineResult, line_result
+from ..statics import TOLERANCE, force_scale, solve_static, static_forces
+from .loads import DynamicForces, dynamic_forces, node_mass
+from .paths import FairleadPath
+from .schemes import Scheme, make_scheme
+
+
+@dataclass
+class SimulatorState:
+    """Everything that carries over from one step to the next.
+
+    Attributes
+    ----------
+    time : [s]
+    positions, velocities, accelerations : (n_nodes, 3)  [m], [m/s], [m/s^2]
+    soil : (n_seg, 3)  [N]  segment soil forces (the sliders' state; zeros without soil).
+    """
+
+    time: float
+    positions: np.ndarray
+    velocities: np.ndarray
+    accelerations: np.ndarray
+    soil: np.ndarray
+
+    def copy(self) -> "SimulatorState":
+        return SimulatorState(self.time, self.positions.copy(), self.velocities.copy(),
+                              self.accelerations.copy(), self.soil.copy())
+
+    def to_bytes(self) -> bytes:
+        """Serialise (numpy .npz, exact)."""
+        buf = io.BytesIO()
+        np.savez(buf, **{f.name: np.asarray(getattr(self, f.name)) for f in fields(self)})
+        return buf.getvalue()
+
+    @classmethod
+    def from_bytes(cls, data: bytes) -> "SimulatorState":
+        with np.load(io.BytesIO(data)) as arrays:
+            values = {f.name: arrays[f.name].copy() for f in fields(cls)}
+        values["time"] = float(values["time"])
+        return cls(**values)
+
+
+class LineSimulator:
+    """Time-domain simulation of one line with a prescribed fairlead motion.
+
+    Parameters
+    ----------
+    model : LineModel
+    dt_max : float  [s]  longest internal time step.
+    scheme : str  "newmark" (average acceleration, the paper's, default) or
+        "generalized-alpha" (numerical damping of the high-frequency axial modes).
+    rho_inf : float  spectral radius at infinite frequency for "generalized-alpha".
+    tolerance : float  a step has converged when the largest nodal force residual is at most
+        ``tolerance`` times the largest segment tension (as the statics).
+    max_iterations : int  Newton iterations per step before the step is retried.
+    max_halvings : int  times a failed step is retried with half the step.
+    mesh : Mesh, optional  defaults to ``discretise(model)``.
+    """
+
+    def __init__(self, model: LineModel, *, dt_max: float = 0.05, scheme: str = "newmark",
+                 rho_inf: float = 1.0, tolerance: float = TOLERANCE, max_iterations: int = 25,
+                 max_halvings: int = 6, mesh: Mesh | None = None):
+        if not (isinstance(dt_max, (int, float)) and math.isfinite(dt_max) and dt_max > 0):
+            raise ConfigError("dt_max", dt_max, "must be a positive number of seconds")
+        if not (isinstance(tolerance, (int, float)) and 0 < tolerance < 1):
+            raise ConfigError("tolerance", tolerance, "must be in (0, 1)")
+        self.model = model
+        self.mesh = discretise(model) if mesh is None else mesh
+        self.dt_max = float(dt_max)
+        self.scheme: Scheme = make_scheme(scheme, rho_inf)
+        self.tolerance = float(tolerance)
+        self.max_iterations = int(max_iterations)
+        self.max_halvings = int(max_halvings)
+        self._mass = node_mass(self.mesh)
+        self._state: SimulatorState | None = None
+        self._result: LineResult | None = None
+        self._fairlead_velocity = np.zeros(3)
+
+    # ---------------------------------------------------------------- public API
+    def initialise(self, fairlead=None, *, time: float = 0.0) -> LineResult:
+        """Start at rest from the static equilibrium with the fairlead at ``fairlead``."""
+        static = solve_static(self.model, fairlead, mesh=self.mesh, tolerance=self.tolerance)
+        forces = static_forces(self.model, self.mesh, static.positions)
+        zeros = np.zeros_like(static.positions)
+        soil = forces.soil if forces.soil is not None else np.zeros((self.mesh.n_segments, 3))
+        self._state = SimulatorState(float(time), static.positions.copy(), zeros, zeros.copy(),
+                                     soil.copy())
+        self._fairlead_velocity = np.zeros(3)
+        self._result = replace(static, time=float(time), velocities=zeros.copy())
+        return self._result
+
+    @property
+    def state(self) -> SimulatorState:
+        self._require_started()
+        return self._state
+
+    @property
+    def result(self) -> LineResult:
+        """The result of the last call."""
+        self._require_started()
+        return self._result
+
+    def get_state(self) -> SimulatorState:
+        """A deep copy of the complete solver state."""
+        self._require_started()
+        return self._state.copy()
+
+    def set_state(self, state: SimulatorState) -> LineResult:
+        """Restore a state from :meth:`get_state`; later steps repeat bit for bit."""
+        if state.positions.shape != (self.mesh.n_nodes, 3):
+            raise ValueError(f"state has {state.positions.shape[0]} nodes; this line has "
+                             f"{self.mesh.n_nodes}")
+        self._state = state.copy()
+        self._fairlead_velocity = self._state.velocities[-1].copy()
+        self._result = self._evaluate(self._state)
+        return self._result
+
+    def advance(self, time: float, fairlead, velocity=None) -> LineResult:
+        """Advance to ``time`` with the fairlead arriving at ``fairlead``.
+
+        The fairlead moves linearly from its last position, or, when ``velocity`` [m/s] at
+        ``time`` is given, along the cubic Hermite path matching the velocity of the previous
+        call's end and ``velocity`` at this one's.
+        """
+        state = self.state
+        target = self.model.check_fairlead(fairlead, "fairlead")
+        if not (math.isfinite(time) and time > state.time):
+            raise ValueError(f"time {time!r} must be finite and later than {state.time!r}")
+        if velocity is None:
+            path = FairleadPath.linear(state.time, float(time), state.positions[-1], target)
+        else:
+            v1 = np.asarray(velocity, dtype=float)
+            if v1.shape != (3,) or not np.all(np.isfinite(v1)):
+                raise ValueError(f"velocity {velocity!r} must be three finite numbers")
+            path = FairleadPath(state.time, float(time), state.positions[-1], target,
+                                self._fairlead_velocity, v1)
+        return self.advance_path(float(time), path)
+
+    def advance_path(self, time: float, path) -> LineResult:
+        """Advance to ``time`` with the fairlead following ``path(t) -> (position, velocity,
+        acceleration)``, in equal internal steps no longer than ``dt_max``."""
+        state = self.state
+        span = time - state.time
+        n = max(1, math.ceil(span / self.dt_max * (1 - 1e-12)))
+        for k in range(1, n + 1):
+            t_next = state.time + span * k / n if k < n else time
+            state, result = self._step_with_retries(state, t_next, path)
+        self._state = state
+        self._fairlead_velocity = state.velocities[-1].copy()
+        self._result = result
+        return result
+
+    # ---------------------------------------------------------------- internals
+    def _require_started(self) -> None:
+        if self._state is None:
+            raise RuntimeError("call initialise() first")
+
+    def _step_with_retries(self, state: SimulatorState, t_next: float, path):
+        """One step; on failure retried as 2, 4, ... substeps up to ``max_halvings`` times."""
+        error = None
+        for halving in range(self.max_halvings + 1):
+            pieces = 2 ** halving
+            trial = state
+            try:
+                for k in range(1, pieces + 1):
+                    t_k = state.time + (t_next - state.time) * k / pieces if k < pieces else t_next
+                    trial, result = self._newton_step(trial, t_k, path)
+                return trial, result
+            except ConvergenceError as exc:
+                error = exc
+        raise ConvergenceError(
+            f"dynamic step to t = {t_next:.6g} s did not converge with {2 ** self.max_halvings} "
+            f"substeps: largest residual {error.residual:.4g} N after {error.iterations} "
+            f"iterations", iterations=error.iterations, residual=error.residual, time=t_next)
+
+    def _newton_step(self, state: SimulatorState, t1: float, path):
+        """Solve one generalised-alpha / Newmark step (Eq. 28-29) by Newton-Raphson."""
+        sc = self.scheme
+        dt = t1 - state.time
+        y0, v0, a0 = state.positions, state.velocities, state.accelerations
+        mid0 = 0.5 * (y0[:-1] + y0[1:])
+        predictor = y0 + dt * v0 + dt * dt * (0.5 - sc.beta) * a0
+        y1 = predictor + sc.beta * dt * dt * a0            # = y0 + dt v0 + dt^2/2 a0
+        y1[0] = y0[0]
+        pos_f, vel_f, acc_f = path(t1)
+        y1[-1] = pos_f
+        c_a = 1.0 / (sc.beta * dt * dt)
+        c_v = sc.gamma / (sc.beta * dt)
+        weight_f, weight_m = 1.0 - sc.alpha_f, 1.0 - sc.alpha_m
+        for iteration in range(self.max_iterations + 1):
+            a1 = c_a * (y1 - predictor)
+            v1 = v0 + dt * ((1.0 - sc.gamma) * a0 + sc.gamma * a1)
+            a1[0], v1[0] = 0.0, 0.0
+            a1[-1], v1[-1] = acc_f, vel_f
+            y_g = weight_f * y1 + sc.alpha_f * y0
+            v_g = weight_f * v1 + sc.alpha_f * v0
+            a_g = weight_m * a1 + sc.alpha_m * a0
+            mid_disp = 0.5 * (y_g[:-1] + y_g[1:]) - mid0
+            forces = dynamic_forces(self.model, self.mesh, self._mass, y_g, v_g, state.soil,
+                                    mid_disp)
+            inertia = np.einsum("nij,nj->ni", forces.mass, a_g)
+            residual = (forces.total - inertia)[1:-1]
+            res_max = float(np.max(np.abs(residual))) if len(residual) else 0.0
+            if res_max <= self.tolerance * force_scale(self.mesh, forces.tension):
+                soil = forces.soil if forces.soil is not None else state.soil
+                new = SimulatorState(t1, y1, v1, a1, soil.copy())
+                return new, self._result_of(new, forces, a_g, iteration, res_max)
+            if iteration == self.max_iterations or not np.isfinite(res_max):
+                break
+            jac = forces.dfdy.scaled(weight_f)
+            jac += forces.dfdv.scaled(weight_f * c_v)
+            jac.diag -= (weight_m * c_a) * forces.mass
+            try:
+                step = banded_solver(jac)(-residual)
+            except (np.linalg.LinAlgError, ValueError):
+                break
+            y1 = y1.copy()
+            y1[1:-1] += step
+        raise ConvergenceError(f"Newton did not converge at t = {t1:.6g} s",
+                               iterations=iteration, residual=res_max, time=t1)
+
+    def _result_of(self, state: SimulatorState, forces: DynamicForces, accel: np.ndarray,
+                   iterations: int, residual: float) -> LineResult:
+        node_force = forces.total - np.einsum("nij,nj->ni", forces.mass, accel)
+        return line_result(state.positions, forces.tension, node_force,
+                           forces.embedment.fraction, self.mesh.length,
+                           self.model.environment.mudline, iterations=iterations,
+                           residual=residual, time=state.time,
+                           velocities=state.velocities.copy())
+
+    def _evaluate(self, state: SimulatorState) -> LineResult:
+        """Result of a restored state (the loads at its positions and velocities)."""
+        zero = np.zeros((self.mesh.n_segments, 3))
+        forces = dynamic_forces(self.model, self.mesh, self._mass, state.positions,
+                                state.velocities, state.soil, zero)
+        return self._result_of(state, forces, state.accelerations, 0, 0.0)

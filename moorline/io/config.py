@@ -1,0 +1,234 @@
+"""Line models from TOML configuration files and the bundled cases.
+
+A configuration is a TOML document in SI units (N, m, s, kg, Pa) in the global frame of
+REFERENCE.md section 3: z = 0 at the still water level, z up, the mudline at
+z = -water_depth. Every key is checked: an unknown key, a missing required one or a value of
+the wrong type raises :class:`~moorline.errors.ConfigError` naming the dotted field, e.g.
+``sections[1].axial_stifness``. Example (Case A of Xiong et al. 2016)::
+
+    name = "xiong2016-A"                  # optional, defaults to the file name
+    description = "padeye 10 m below the mudline, soil on"   # optional
+
+    [environment]
+    water_depth = 300.0                   # required [m]
+    water_density = 1025.0                # [kg/m^3]
+    gravity = 9.80665                     # [m/s^2]
+    current = [[-300.0, 0.1, 0.0],        # optional rows [z, ux, uy] [m, m/s, m/s],
+               [0.0, 0.5, 0.0]]           # z increasing; linear in between, w = 0
+
+    [soil]                                # optional: clay below the mudline (Eq. 8-12)
+    su0 = 0.0                             # S_u at the mudline [Pa]
+    su_gradient = 1450.0                  # growth of S_u with depth [Pa/m]
+    nc = 7.6                              # bearing capacity factor
+    e_tangential = 8.0                    # friction width multiplier
+    e_normal = 2.5                        # bearing width multiplier
+    slip_distance = 0.01                  # dynamic build-up distance [m]
+
+    [seabed]                              # optional: penalty contact when there is no soil
+    stiffness = 3.0e6                     # [Pa/m]
+    damping = 3.0e5                       # [Pa s/m]
+
+    [mesh]                                # optional
+    fine_length = 20.0                    # first metres from the padeye meshed finely [m]
+    fine_segment_length = 2.0             # [m]
+
+    [anchor]
+    position = [0.0, 0.0, -310.0]         # required, the padeye [m]
+
+    [fairlead]
+    position = [200.0, 0.0, 0.0]          # required [m]
+
+    [[sections]]                          # at least one, from the padeye to the fairlead
+    name = "ground chain"
+    length = 100.0                        # required, unstretched [m]
+    diameter = 0.147                      # required, volume-equivalent [m]
+    axial_stiffness = 1.22e9              # required, EA [N]
+    wet_mass = 367.0                      # exactly one of wet_mass, dry_mass [kg/m]
+    cdn = 2.4                             # normal drag coefficient
+    cdt = 0.4                             # tangential drag coefficient
+    can = 1.0                             # normal added-mass coefficient
+    cat = 0.0                             # tangential added-mass coefficient
+    segment_length = 10.0                 # longest segment [m]
+    axial_damping = 0.0                   # [N s]
+
+Omitted optional keys take the defaults of the :mod:`moorline.model` dataclasses.
+"""
+from __future__ import annotations
+
+import math
+import sys
+from importlib.resources import files
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..model import Current, Environment, LineModel, MeshSpec, Seabed, Section, Soil
+
+if TYPE_CHECKING:
+    from importlib.resources.abc import Traversable
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+_TOP = ("name", "description", "environment", "soil", "seabed", "mesh", "anchor", "fairlead",
+        "sections")
+_ENVIRONMENT = ("water_depth", "water_density", "gravity", "current")
+_SOIL = ("su0", "su_gradient", "nc", "e_tangential", "e_normal", "slip_distance")
+_SEABED = ("stiffness", "damping")
+_MESH = ("fine_length", "fine_segment_length")
+_POINT = ("position",)
+_SECTION = ("name", "length", "diameter", "axial_stiffness", "dry_mass", "wet_mass", "cdn",
+            "cdt", "can", "cat", "segment_length", "axial_damping")
+_SECTION_REQUIRED = ("length", "diameter", "axial_stiffness")
+_MOORDYN_SUFFIXES = (".dat", ".txt")
+
+
+def _cases_folder() -> Traversable:
+    return files("moorline") / "cases"
+
+
+def bundled_cases() -> list[tuple[str, str]]:
+    """Names and descriptions of the cases shipped in ``moorline/cases``, sorted by name."""
+    cases = []
+    for entry in sorted(_cases_folder().iterdir(), key=lambda e: e.name):
+        if entry.name.endswith(".toml"):
+            data = _parse(entry.read_text(encoding="utf-8"), entry.name)
+            cases.append((entry.name[:-len(".toml")], str(data.get("description", ""))))
+    return cases
+
+
+def load_config(source: str | Path) -> LineModel:
+    """Load a line model from a bundled case name or a configuration file.
+
+    Parameters
+    ----------
+    source : str or Path
+        A bundled case name (``moorline cases`` lists them, e.g. ``"xiong2016-A"``), a TOML
+        file, or a MoorDyn input file (``.dat`` or ``.txt``, read by
+        :func:`moorline.io.moordyn.read_moordyn`).
+
+    Raises
+    ------
+    ConfigError
+        When ``source`` is neither, the file is not valid TOML, or the configuration is
+        invalid.
+    """
+    name = str(source)
+    if isinstance(source, str) and "/" not in name and "\\" not in name:
+        bundled = _cases_folder() / f"{name}.toml"
+        if bundled.is_file():
+            text = bundled.read_text(encoding="utf-8")
+            return model_from_dict(_parse(text, name), default_name=name)
+    path = Path(source)
+    if not path.is_file():
+        known = ", ".join(case for case, _ in bundled_cases())
+        raise ConfigError("config", name,
+                          f"a bundled case name ({known}) or an existing .toml/.dat file")
+    if path.suffix.lower() in _MOORDYN_SUFFIXES:
+        from .moordyn import read_moordyn
+        return read_moordyn(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError("config", name, f"not a UTF-8 text file: {exc}") from None
+    return model_from_dict(_parse(text, name), default_name=path.stem)
+
+
+def _parse(text: str, name: str) -> dict:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError("config", name, f"invalid TOML: {exc}") from None
+
+
+def model_from_dict(data: dict, *, default_name: str = "") -> LineModel:
+    """Build and validate a :class:`~moorline.model.LineModel` from a configuration mapping.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed TOML document (schema in the module docstring).
+    default_name : str
+        Name of the model when ``data`` has no ``name``.
+
+    Raises
+    ------
+    ConfigError
+        On an unknown key, a missing required key or an invalid value.
+    """
+    top = _table(data, "", _TOP, ("environment", "anchor", "fairlead", "sections"))
+    env = _table(top["environment"], "environment", _ENVIRONMENT, ("water_depth",))
+    current = _current(env["current"]) if "current" in env else None
+    environment = Environment(**{k: v for k, v in env.items() if k != "current"},
+                              current=current)
+    sections_value = top["sections"]
+    if not isinstance(sections_value, list) or not sections_value:
+        raise ConfigError("sections", sections_value,
+                          "must be a non-empty array of tables [[sections]]")
+    sections = []
+    for i, value in enumerate(sections_value):
+        where = f"sections[{i}]"
+        section = _table(value, where, _SECTION, _SECTION_REQUIRED)
+        _string(section, where, "name")
+        sections.append(Section(**section))
+    optional = {}
+    for key, allowed, cls in (("soil", _SOIL, Soil), ("seabed", _SEABED, Seabed),
+                              ("mesh", _MESH, MeshSpec)):
+        if key in top:
+            optional[key] = cls(**_table(top[key], key, allowed))
+    return LineModel(
+        sections=sections,
+        anchor=_table(top["anchor"], "anchor", _POINT, _POINT)["position"],
+        fairlead=_table(top["fairlead"], "fairlead", _POINT, _POINT)["position"],
+        environment=environment,
+        name=_string(top, "", "name") or default_name,
+        description=_string(top, "", "description"),
+        **optional,
+    )
+
+
+def _dotted(where: str, key: str) -> str:
+    return f"{where}.{key}" if where else key
+
+
+def _table(value: Any, where: str, allowed: tuple[str, ...],
+           required: tuple[str, ...] = ()) -> dict:
+    """Check that ``value`` is a table with only ``allowed`` keys and all ``required`` ones."""
+    if not isinstance(value, dict):
+        raise ConfigError(where or "config", value, "must be a table")
+    for key in value:
+        if key not in allowed:
+            raise ConfigError(_dotted(where, key), value[key],
+                              f"unknown key; allowed keys: {', '.join(allowed)}")
+    for key in required:
+        if key not in value:
+            raise ConfigError(_dotted(where, key), None, "required")
+    return value
+
+
+def _string(table: dict, where: str, key: str) -> str:
+    value = table.get(key, "")
+    if not isinstance(value, str):
+        raise ConfigError(_dotted(where, key), value, "must be a string")
+    return value
+
+
+def _current(value: Any) -> Current:
+    """A current profile from rows ``[z, ux, uy]`` with z strictly increasing."""
+    field = "environment.current"
+    rows_ok = isinstance(value, list) and value and all(
+        isinstance(row, list) and len(row) == 3 and all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            for v in row)
+        for row in value)
+    if not rows_ok:
+        raise ConfigError(field, value, "must be a non-empty array of rows [z, ux, uy] of "
+                                        "finite numbers [m, m/s, m/s]")
+    table = np.array(value, dtype=float)
+    if np.any(np.diff(table[:, 0]) <= 0):
+        raise ConfigError(field, value, "z (first column) must be strictly increasing")
+    velocity = np.column_stack([table[:, 1], table[:, 2], np.zeros(len(table))])
+    return Current(z=table[:, 0], velocity=velocity)
