@@ -27,17 +27,16 @@ DEFAULT_SEABED_STIFFNESS = 3.0e6
 DEFAULT_SEABED_DAMPING = 3.0e5
 
 
-def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ConfigError(name, value, "must be a finite number")
-    if value < 0 or (value == 0 and not allow_zero):
-        raise ConfigError(name, value, "must be >= 0" if allow_zero else "must be > 0")
-    return float(value)
-
-
 def _finite(name: str, value: float) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise ConfigError(name, value, "must be a finite number")
+    return float(value)
+
+
+def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
+    value = _finite(name, value)
+    if value < 0 or (value == 0 and not allow_zero):
+        raise ConfigError(name, value, "must be >= 0" if allow_zero else "must be > 0")
     return float(value)
 
 
