@@ -66,13 +66,6 @@ class BlockTridiagonal:
             out[3 * j + 3:3 * j + 6, 3 * j:3 * j + 3] = self.lower[j]
         return out
 
-    def matvec(self, x: np.ndarray) -> np.ndarray:
-        """Product with node vectors x (n_nodes, 3)."""
-        out = np.einsum("nij,nj->ni", self.diag, x)
-        out[:-1] += np.einsum("nij,nj->ni", self.upper, x[1:])
-        out[1:] += np.einsum("nij,nj->ni", self.lower, x[:-1])
-        return out
-
     def banded_interior(self) -> np.ndarray:
         """LAPACK banded storage of the rows and columns of the interior nodes 1..n-2."""
         n_free = len(self.diag) - 2
