@@ -35,9 +35,7 @@ def test_still_fairlead_stays_put(case, letter):
     assert res.fairlead_tension == pytest.approx(start.fairlead_tension, rel=1e-4)
 
 
-@pytest.mark.parametrize("letter", [pytest.param("A", marks=pytest.mark.xfail(
-    reason="open: Newton stalls on the soil sliders of Case A once the fairlead moves",
-    strict=False)), "D"])
+@pytest.mark.parametrize("letter", "AD")
 def test_restore_is_bit_identical(case, letter):
     sim = LineSimulator(case(letter), dt_max=0.05)
     x0 = sim.initialise().positions[-1]

@@ -60,7 +60,7 @@ def dynamic_forces(model: LineModel, mesh: Mesh, structural_mass: np.ndarray,
     geom = SegmentGeometry.of(positions)
     emb = embedment(mesh, model.soil, env.mudline, positions)
     wet = 1.0 - emb.fraction
-    tension, tension_nodes = tension_load(mesh, geom, velocities)
+    tension, tension_nodes = tension_load(mesh, geom, velocities, slack_tangent=False)
     mid_z = 0.5 * (positions[:-1, 2] + positions[1:, 2])
     fluid_velocity = (env.current.at(mid_z) if env.current is not None
                       else np.zeros((mesh.n_segments, 3)))

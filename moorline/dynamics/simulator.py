@@ -22,6 +22,12 @@ from .loads import DynamicForces, dynamic_forces, node_mass
 from .paths import FairleadPath
 from .schemes import Scheme, make_scheme
 
+#: Default longest internal step [s].
+DEFAULT_DT_MAX = 0.05
+#: Default scheme and its high-frequency spectral radius (see :class:`LineSimulator`).
+DEFAULT_SCHEME = "generalized-alpha"
+DEFAULT_RHO_INF = 0.5
+
 
 @dataclass
 class SimulatorState:
@@ -65,9 +71,16 @@ class LineSimulator:
     ----------
     model : LineModel
     dt_max : float  [s]  longest internal time step.
-    scheme : str  "newmark" (average acceleration, the paper's, default) or
-        "generalized-alpha" (numerical damping of the high-frequency axial modes).
-    rho_inf : float  spectral radius at infinite frequency for "generalized-alpha".
+    scheme : str  "generalized-alpha" (default) or "newmark" (average acceleration, the
+        paper's Eq. 27, no numerical damping).
+    rho_inf : float  spectral radius at infinite frequency for "generalized-alpha"
+        (default 0.5). Why not the paper's undamped Newmark by default: on the paper's line
+        under the 6 m / 10 s surge the ground chain goes slack at every inward stroke and
+        snaps taut again; the undamped schemes (Newmark average acceleration, and
+        generalised-alpha with rho_inf >= 0.9) then pump energy into the axial modes of the
+        stiff chain (omega dt ~ 40 at dt = 0.05 s) until the peak tension is 40 times the
+        paper's, at any dt down to 0.01 s. rho_inf 0.5 to 0.8 give peaks within 0.3% of each
+        other and converge with dt; at 12 m / 100 s the damping is invisible (0.05%).
     tolerance : float  a step has converged when the largest nodal force residual is at most
         ``tolerance`` times the largest segment tension (as the statics).
     max_iterations : int  Newton iterations per step before the step is retried.
@@ -75,8 +88,8 @@ class LineSimulator:
     mesh : Mesh, optional  defaults to ``discretise(model)``.
     """
 
-    def __init__(self, model: LineModel, *, dt_max: float = 0.05, scheme: str = "newmark",
-                 rho_inf: float = 1.0, tolerance: float = TOLERANCE, max_iterations: int = 25,
+    def __init__(self, model: LineModel, *, dt_max: float = DEFAULT_DT_MAX,
+                 scheme: str = DEFAULT_SCHEME, rho_inf: float = DEFAULT_RHO_INF, tolerance: float = TOLERANCE, max_iterations: int = 25,
                  max_halvings: int = 6, mesh: Mesh | None = None):
         if not (isinstance(dt_max, (int, float)) and math.isfinite(dt_max) and dt_max > 0):
             raise ConfigError("dt_max", dt_max, "must be a positive number of seconds")
@@ -158,10 +171,10 @@ class LineSimulator:
         """Advance to ``time`` with the fairlead following ``path(t) -> (position, velocity,
         acceleration)``, in equal internal steps no longer than ``dt_max``."""
         state = self.state
-        span = time - state.time
+        start, span = state.time, time - state.time
         n = max(1, math.ceil(span / self.dt_max * (1 - 1e-12)))
         for k in range(1, n + 1):
-            t_next = state.time + span * k / n if k < n else time
+            t_next = start + span * k / n if k < n else time
             state, result = self._step_with_retries(state, t_next, path)
         self._state = state
         self._fairlead_velocity = state.velocities[-1].copy()
