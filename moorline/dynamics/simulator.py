@@ -26,7 +26,7 @@ from .schemes import Scheme, make_scheme
 DEFAULT_DT_MAX = 0.05
 #: Default scheme and its high-frequency spectral radius (see :class:`LineSimulator`).
 DEFAULT_SCHEME = "generalized-alpha"
-DEFAULT_RHO_INF = 0.5
+DEFAULT_RHO_INF = 0.0
 
 
 @dataclass
@@ -74,13 +74,15 @@ class LineSimulator:
     scheme : str  "generalized-alpha" (default) or "newmark" (average acceleration, the
         paper's Eq. 27, no numerical damping).
     rho_inf : float  spectral radius at infinite frequency for "generalized-alpha"
-        (default 0.5). Why not the paper's undamped Newmark by default: on the paper's line
-        under the 6 m / 10 s surge the ground chain goes slack at every inward stroke and
-        snaps taut again; the undamped schemes (Newmark average acceleration, and
-        generalised-alpha with rho_inf >= 0.9) then pump energy into the axial modes of the
-        stiff chain (omega dt ~ 40 at dt = 0.05 s) until the peak tension is 40 times the
-        paper's, at any dt down to 0.01 s. rho_inf 0.5 to 0.8 give peaks within 0.3% of each
-        other and converge with dt; at 12 m / 100 s the damping is invisible (0.05%).
+        (default 0: the highest modes are annihilated in one step; the scheme stays second
+        order for the low frequencies). Why not the paper's undamped Newmark by default: under
+        the paper's 6 m / 10 s surge the ground chain goes slack at every inward stroke and
+        snaps taut within a step; each snap then feeds energy into the axial modes of the
+        stiff chain (omega dt ~ 40 at dt = 0.05 s) unless the scheme damps them. Measured on
+        Case D, peak fairlead tension [kN] at dt = 0.1 / 0.05 / 0.025 / 0.0125 s:
+        rho_inf = 0: 5783 / 5783 / 5783 / 5794; rho_inf = 0.5: stable at 0.05 s only;
+        rho_inf >= 0.8 and Newmark: 10^5 and more (blow-up). At 12 m / 100 s the damping
+        changes the peak by < 0.1%.
     tolerance : float  a step has converged when the largest nodal force residual is at most
         ``tolerance`` times the largest segment tension (as the statics).
     max_iterations : int  Newton iterations per step before the step is retried.
@@ -233,9 +235,12 @@ class LineSimulator:
             residual = (forces.total - inertia)[1:-1]
             res_max = float(np.max(np.abs(residual))) if len(residual) else 0.0
             if res_max <= self.tolerance * force_scale(self.mesh, forces.tension):
+                if sc.alpha_f or sc.alpha_m:      # report the loads at t1, not the alpha point
+                    forces = dynamic_forces(self.model, self.mesh, self._mass, y1, v1,
+                                            state.soil, 0.5 * (y1[:-1] + y1[1:]) - mid0)
                 soil = forces.soil if forces.soil is not None else state.soil
                 new = SimulatorState(t1, y1, v1, a1, soil.copy())
-                return new, self._result_of(new, forces, a_g, iteration, res_max)
+                return new, self._result_of(new, forces, a1, iteration, res_max)
             if iteration == self.max_iterations or not np.isfinite(res_max):
                 break
             jac = forces.dfdy.scaled(weight_f)

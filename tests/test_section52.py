@@ -1,0 +1,142 @@
+"""Section 5.2 of the paper: forced surge of the fairlead, x(t) = 200 + r(t) a sin(2 pi t/T).
+
+Parameters the paper does not give (REFERENCE.md 2), used as in the bundled cases: dry mass
+from the volume-equivalent diameter (chain 384.4 kg/m, polyester 42.63 kg/m), C_An = 1.0,
+C_dt = 0.4 (chain) and 0.1 (polyester), no tangential added mass. Statistics are taken over
+the last period, after a one-period smooth ramp (the paper truncates a ~12 s transient).
+"""
+from functools import lru_cache
+
+import numpy as np
+import pytest
+
+from moorline.dynamics import LineSimulator
+from moorline.io.config import load_config
+from moorline.prescribed import Surge, run_surge
+
+KN = 1e3
+PAPER_SLOW = {"A": 10262.8, "C": 10386.7, "D": 10238.9}
+
+
+@lru_cache(maxsize=None)
+def surge_run(letter, amplitude, period, periods, dt, dt_max=0.05, slip=None, refine=1):
+    model = load_config(f"xiong2016-{letter}")
+    if slip is not None:
+        model.soil.slip_distance = slip
+    if refine > 1:
+        for section in model.sections:
+            section.segment_length /= refine
+        model.mesh.fine_segment_length /= refine
+    sim = LineSimulator(model, dt_max=dt_max)
+    sim.initialise()
+    series = run_surge(sim, Surge(amplitude, period), periods, dt)
+    assert series.failure is None, series.failure
+    return series
+
+
+def slow(letter):
+    return surge_run(letter, 12.0, 100.0, 2, 0.25, dt_max=0.1)
+
+
+def wave(letter, **kw):
+    return surge_run(letter, 6.0, 10.0, 4, 0.05, **kw)
+
+
+@pytest.mark.parametrize("letter", "ACD")
+def test_slow_surge_peak_fairlead_tension(letter):
+    """a = 12 m, T = 100 s: max fairlead tension within 2% of the paper."""
+    peak = slow(letter).last_period_stats(100.0)["fairlead_tension"]["max"] / KN
+    assert peak == pytest.approx(PAPER_SLOW[letter], rel=0.02)
+
+
+def test_slow_surge_tdp_anti_phase():
+    """TDP x of Case A moves against the fairlead (correlation < -0.8 over the last period)."""
+    s = slow("A")
+    last = s.column("time") >= 100.0
+    corr = np.corrcoef(s.column("fairlead_x")[last], s.column("tdp_x")[last])[0, 1]
+    assert corr < -0.8
+
+
+@pytest.mark.xfail(reason="measured: TDP x 7.22..13.25 m, amplitude 3.0 m (paper 5.65 m +-15%); "
+                          "the laid-down chain does not travel as far out, open", strict=False)
+def test_slow_surge_tdp_amplitude():
+    stats = slow("A").last_period_stats(100.0)["tdp_x"]
+    assert 0.5 * (stats["max"] - stats["min"]) == pytest.approx(5.65, rel=0.15)
+
+
+def test_wave_surge_case_a_peak_and_ordering(capsys):
+    """a = 6 m, T = 10 s: Case A's max fairlead tension within 4% of 5604.3 kN and below the
+    maximum of Case C (Case D: next test); the paper's other A-vs-C/D differences printed
+    beside ours."""
+    stats = {c: wave(c).last_period_stats(10.0) for c in "ACD"}
+    peak_a = stats["A"]["fairlead_tension"]["max"] / KN
+    assert peak_a == pytest.approx(5604.3, rel=0.04)
+    assert stats["C"]["fairlead_tension"]["max"] / KN > peak_a
+    paper = {("fairlead_tension", "max"): (4.4, 2.8), ("fairlead_tension", "mean"): (-4.6, -3.9),
+             ("anchor_tension", "max"): (5.4, 3.0), ("anchor_tension", "mean"): (-3.1, -3.7)}
+    with capsys.disabled():
+        print("\nSection 5.2, 6 m / 10 s: C and D relative to A [%], paper | moorline")
+        for (load, stat), (pc, pd) in paper.items():
+            a = stats["A"][load][stat]
+            oc, od = (100 * (stats[c][load][stat] / a - 1) for c in "CD")
+            print(f"  {load:16s} {stat:4s}  C {pc:+5.1f} | {oc:+5.1f}   D {pd:+5.1f} | {od:+5.1f}")
+
+
+@pytest.mark.xfail(reason="measured: Case D's peak is within 0.2% of Case A's (5780 vs 5789 kN at "
+                          "rho_inf 0; 5804 vs 5791 at rho_inf 0.5): below what the numerical "
+                          "damping moves; the paper has D 2.8% above A", strict=False)
+def test_wave_surge_case_d_peak_above_case_a():
+    assert (wave("D").last_period_stats(10.0)["fairlead_tension"]["max"]
+            > wave("A").last_period_stats(10.0)["fairlead_tension"]["max"])
+
+
+def test_wave_surge_tdp_range_low_end():
+    """Case A TDP x: its low end within 6.7 m +- 1.5 m."""
+    assert wave("A").last_period_stats(10.0)["tdp_x"]["min"] == pytest.approx(6.7, abs=1.5)
+
+
+@pytest.mark.xfail(reason="measured: TDP x reaches 12.4 m (paper 15.4 m +- 1.5 m), open",
+                   strict=False)
+def test_wave_surge_tdp_range_high_end():
+    assert wave("A").last_period_stats(10.0)["tdp_x"]["max"] == pytest.approx(15.4, abs=1.5)
+
+
+def test_wave_surge_converged_in_dt():
+    """Halving dt_max (0.05 -> 0.025 s) moves the Case A peak by < 0.5%."""
+    base = wave("A").last_period_stats(10.0)["fairlead_tension"]["max"]
+    half = wave("A", dt_max=0.025).last_period_stats(10.0)["fairlead_tension"]["max"]
+    assert abs(half / base - 1) < 0.005
+
+
+def test_wave_surge_converged_in_segments():
+    """Halving every segment length moves the Case A peak by < 1%."""
+    base = wave("A").last_period_stats(10.0)["fairlead_tension"]["max"]
+    fine = wave("A", refine=2).last_period_stats(10.0)["fairlead_tension"]["max"]
+    assert abs(fine / base - 1) < 0.01
+
+
+def test_soil_regularisation_insensitive():
+    """Halving the soil slip distance (1 cm -> 5 mm) moves Case A's peak fairlead and anchor
+    tensions by < 1%."""
+    base, half = wave("A").last_period_stats(10.0), wave("A", slip=0.005).last_period_stats(10.0)
+    for load in ("fairlead_tension", "anchor_tension"):
+        assert abs(half[load]["max"] / base[load]["max"] - 1) < 0.01
+
+
+def test_quasi_static_limit_matches_stiffness_curve():
+    """A 2000 s surge of Case D follows the static stiffness curve within 0.5%.
+
+    Case D because it has no soil: with the paper's dynamic soil law (Eq. 30-31) friction and
+    bearing reverse with the motion, so Case A's quasi-static response is a hysteresis loop
+    around its static curve (which assumes the statics' fixed directions, Eq. 18-19).
+    """
+    from moorline import stiffness_curve
+
+    model = load_config("xiong2016-D")
+    sim = LineSimulator(model, dt_max=2.0)
+    sim.initialise()
+    series = run_surge(sim, Surge(12.0, 2000.0, ramp_periods=0.25), 1.0, 20.0)
+    assert series.failure is None
+    xs = series.column("fairlead_x")[::5]
+    static = np.array([r.fairlead_tension for r in stiffness_curve(model, xs)])
+    assert np.max(np.abs(series.column("fairlead_tension")[::5] / static - 1)) < 0.005
