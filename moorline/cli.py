@@ -1,4 +1,4 @@
-"""Command line: ``moorline cases | static | stiffness`` (``python -m moorline --help``).
+"""Command line: ``moorline cases | static | stiffness | simulate`` (``moorline --help``).
 
 One ``_cmd_<name>(args)`` function per subcommand, registered in :func:`build_parser`;
 heavy imports happen inside the commands. Configuration errors exit with status 2 and
@@ -80,6 +80,64 @@ def _cmd_stiffness(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from .dynamics import LineSimulator
+    from .io import load_config
+    from .prescribed import Surge, run_surge
+
+    model = load_config(args.config)
+    surge = Surge(args.amplitude, args.period, args.ramp_periods)
+    options = {"dt_max": args.dt_max} if args.dt_max else {}
+    sim = LineSimulator(model, **options)
+    sim.initialise()
+    steps = int(round(args.periods * args.period / args.dt))
+    with _progress(steps, enabled=not args.json and sys.stderr.isatty()) as advance:
+        series = run_surge(sim, surge, args.periods, args.dt, progress=advance)
+    if args.csv:
+        series.write_csv(args.csv)
+    if args.plot:
+        from .plots import plot_time_series
+        plot_time_series(series, args.plot, f"{model.name}: a = {args.amplitude:g} m, "
+                                            f"T = {args.period:g} s")
+    if series.failure is not None:
+        return _fail(f"solver failed at t = {series.failure.time:.6g} s: {series.failure}"
+                     + (f" (CSV written up to the failure: {args.csv})" if args.csv else ""), 1)
+    stats = {**series.last_period_stats(args.period),
+             "real_time_factor": series.real_time_factor}
+    if args.json:
+        print(json.dumps({"case": model.name, **stats}))
+        return 0
+    print(f"{model.name}: a = {args.amplitude:g} m, T = {args.period:g} s, "
+          f"{args.periods:g} periods; statistics over the last period")
+    print(f"{'':<18}{'max kN':>10}{'min kN':>10}{'mean kN':>10}")
+    for name in ("fairlead_tension", "anchor_tension"):
+        s = stats[name]
+        print(f"{name:<18}{s['max'] / KN:10.1f}{s['min'] / KN:10.1f}{s['mean'] / KN:10.1f}")
+    print(f"TDP x             {stats['tdp_x']['min']:.2f} .. {stats['tdp_x']['max']:.2f} m")
+    print(f"real-time factor  {stats['real_time_factor']:.1f}")
+    return 0
+
+
+class _progress:
+    """A tqdm bar on a terminal when tqdm is installed; otherwise nothing."""
+
+    def __init__(self, total: int, enabled: bool):
+        self.bar = None
+        if enabled:
+            try:
+                from tqdm import tqdm
+            except ImportError:
+                return
+            self.bar = tqdm(total=total, unit="step", file=sys.stderr, leave=False)
+
+    def __enter__(self):
+        return self.bar.update if self.bar is not None else None
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.close()
+
+
 def _x_range(text: str) -> tuple[float, float, int]:
     """Parse ``FROM:TO:N`` into the arguments of ``numpy.linspace``."""
     try:
@@ -120,6 +178,25 @@ def build_parser() -> argparse.ArgumentParser:
     stiffness.add_argument("--json", action="store_true", help="print one JSON object (SI units)")
     stiffness.add_argument("--plot", metavar="FILE.png", help="draw the tension curves")
     stiffness.set_defaults(func=_cmd_stiffness)
+
+    simulate = commands.add_parser(
+        "simulate", help="forced surge x(t) = x0 + r(t) a sin(2 pi t/T) (Section 5.2)")
+    simulate.add_argument("config", metavar="CASE_OR_FILE", help=config_help)
+    simulate.add_argument("--amplitude", type=float, required=True, metavar="A", help="a [m]")
+    simulate.add_argument("--period", type=float, required=True, metavar="T", help="T [s]")
+    simulate.add_argument("--periods", type=float, required=True, metavar="N",
+                          help="duration in periods")
+    simulate.add_argument("--ramp-periods", type=float, default=1.0, metavar="R",
+                          help="periods of the smooth amplitude ramp r (default 1)")
+    simulate.add_argument("--dt", type=float, default=0.05, metavar="DT",
+                          help="output step [s] (default 0.05)")
+    simulate.add_argument("--dt-max", type=float, default=None, metavar="S",
+                          help="longest internal step [s] (default the solver's)")
+    simulate.add_argument("--csv", metavar="FILE", help="write the time series (SI units)")
+    simulate.add_argument("--plot", metavar="FILE.png", help="draw the Fig. 14/15 panels")
+    simulate.add_argument("--json", action="store_true",
+                          help="print the last-period statistics as one JSON object (SI)")
+    simulate.set_defaults(func=_cmd_simulate)
     return parser
 
 

@@ -88,3 +88,29 @@ def plot_stiffness(xs: Sequence[float], results: Sequence[LineResult], path: str
     ax.grid(True, alpha=0.3)
     ax.legend()
     fig.savefig(path, dpi=150)
+
+
+def plot_time_series(series, path: str | Path, title: str = "") -> None:
+    """The paper's Fig. 14/15 panels against time: fairlead (top) tension, anchor tension,
+    TDP tension and TDP x.
+
+    Parameters
+    ----------
+    series : moorline.prescribed.TimeSeries
+    path : str or Path  image file; the format follows its suffix.
+    """
+    fig = _figure()
+    fig.set_size_inches(7.0, 8.0)
+    t = series.column("time")
+    panels = (("fairlead_tension", "top tension [kN]", 1e-3),
+              ("anchor_tension", "anchor tension [kN]", 1e-3),
+              ("tdp_tension", "TDP tension [kN]", 1e-3), ("tdp_x", "TDP x [m]", 1.0))
+    axes = fig.subplots(len(panels), 1, sharex=True)
+    for ax, (name, label, scale) in zip(axes, panels):
+        ax.plot(t, series.column(name) * scale, lw=1.0)
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("time [s]")
+    if title:
+        axes[0].set_title(title)
+    fig.savefig(path, dpi=150)
