@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from moorline.dynamics import LineSimulator
+from moorline.dynamics.simulator import DEFAULT_DT_MAX
 from moorline.io.config import load_config
 from moorline.prescribed import Surge, run_surge
 
@@ -19,7 +20,8 @@ PAPER_SLOW = {"A": 10262.8, "C": 10386.7, "D": 10238.9}
 
 
 @lru_cache(maxsize=None)
-def surge_run(letter, amplitude, period, periods, dt, dt_max=0.05, slip=None, refine=1):
+def surge_run(letter, amplitude, period, periods, dt, dt_max=DEFAULT_DT_MAX, slip=None,
+              refine=1):
     model = load_config(f"xiong2016-{letter}")
     if slip is not None:
         model.soil.slip_distance = slip
@@ -102,9 +104,9 @@ def test_wave_surge_tdp_range_high_end():
 
 
 def test_wave_surge_converged_in_dt():
-    """Halving dt_max (0.05 -> 0.025 s) moves the Case A peak by < 0.5%."""
+    """Halving dt_max from its default (0.1 s) moves the Case A peak by < 0.5%."""
     base = wave("A").last_period_stats(10.0)["fairlead_tension"]["max"]
-    half = wave("A", dt_max=0.025).last_period_stats(10.0)["fairlead_tension"]["max"]
+    half = wave("A", dt_max=DEFAULT_DT_MAX / 2).last_period_stats(10.0)["fairlead_tension"]["max"]
     assert abs(half / base - 1) < 0.005
 
 

@@ -69,8 +69,8 @@ def dynamic_forces(model: LineModel, mesh: Mesh, structural_mass: np.ndarray,
         "weight": weight_load(mesh),
         "drag": drag_load(mesh, geom, wet, env.water_density, fluid_velocity, velocities),
     }
-    fluid_acceleration = np.zeros((mesh.n_segments, 3))   # steady current, no waves
     by_effect = {name: load.force for name, load in loads.items()}
+    fluid_acceleration = np.zeros((mesh.n_segments, 3))   # steady current, no waves
     by_effect["froude_krylov"] = froude_krylov_load(mesh, geom, wet, env.water_density,
                                                     fluid_acceleration)
     soil_force = None

@@ -23,7 +23,7 @@ from .paths import FairleadPath
 from .schemes import Scheme, make_scheme
 
 #: Default longest internal step [s].
-DEFAULT_DT_MAX = 0.05
+DEFAULT_DT_MAX = 0.1
 #: Default scheme and its high-frequency spectral radius (see :class:`LineSimulator`).
 DEFAULT_SCHEME = "generalized-alpha"
 DEFAULT_RHO_INF = 0.0

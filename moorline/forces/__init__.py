@@ -7,6 +7,7 @@ velocity-dependent loads, node velocities (``dfdv``), vectorised over segments.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -27,10 +28,15 @@ class SegmentGeometry:
         length = np.sqrt(np.einsum("ij,ij->i", delta, delta))
         return cls(delta, length, delta / length[:, None])
 
-    def transverse_projector(self) -> np.ndarray:
+    @cached_property
+    def tangent_outer(self) -> np.ndarray:
+        """``tau tau^T`` for every segment, shape (n_seg, 3, 3)."""
+        return self.tangent[:, :, None] * self.tangent[:, None, :]
+
+    @cached_property
+    def projector(self) -> np.ndarray:
         """``I - tau tau^T`` for every segment, shape (n_seg, 3, 3)."""
-        t = self.tangent
-        return np.eye(3) - t[:, :, None] * t[:, None, :]
+        return np.eye(3) - self.tangent_outer
 
 
 @dataclass

@@ -39,12 +39,12 @@ def drag_load(mesh: Mesh, geom: SegmentGeometry, wet: np.ndarray, rho: float,
     q = 0.5 * rho * mesh.diameter * mesh.length * wet
     cn, ct = q * mesh.cdn, q * mesh.cdt
     segment_force = (cn * speed_n)[:, None] * vn + (ct * np.abs(vt) * vt)[:, None] * tau
-    proj = geom.transverse_projector()
+    proj = geom.projector
     safe = np.where(speed_n > 0, speed_n, 1.0)
     outer_n = vn[:, :, None] * vn[:, None, :] / safe[:, None, None]
     d_rel = (cn[:, None, None] * np.einsum("nij,njk->nik", speed_n[:, None, None] * np.eye(3)
                                            + outer_n, proj)
-             + (2.0 * ct * np.abs(vt))[:, None, None] * tau[:, :, None] * tau[:, None, :])
+             + (2.0 * ct * np.abs(vt))[:, None, None] * geom.tangent_outer)
     d_node = -0.25 * d_rel        # dV_r/dv = -I/2 for both nodes, half the force on each
     return NodalLoad(lump_segment_force(segment_force),
                      dfdv=BlockTridiagonal.from_segments(d_node, d_node, d_node, d_node))
@@ -57,7 +57,7 @@ def added_mass(mesh: Mesh, geom: SegmentGeometry, wet: np.ndarray, rho: float) -
     end node.
     """
     vol = rho * np.pi * mesh.diameter**2 / 4.0 * mesh.length * wet
-    tt = geom.tangent[:, :, None] * geom.tangent[:, None, :]
+    tt = geom.tangent_outer
     seg = ((vol * mesh.can)[:, None, None] * (np.eye(3) - tt)
            + (vol * mesh.cat)[:, None, None] * tt)
     out = np.zeros((mesh.n_nodes, 3, 3))

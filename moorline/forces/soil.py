@@ -147,7 +147,7 @@ def static_soil_load(mesh: Mesh, soil: Soil, emb: Embedment, geom: SegmentGeomet
     friction, df_dcap, df_dt = _mobilised(a * emb.strength, tension)
     bearing = b * emb.strength
     segment_force = -friction[:, None] * tau + bearing[:, None] * n
-    dtau_db = geom.transverse_projector() / geom.length[:, None, None]
+    dtau_db = geom.projector / geom.length[:, None, None]
     d_dir = (-friction[:, None, None] * dtau_db
              + bearing[:, None, None] * np.einsum("nij,njk->nik", dn_dtau, dtau_db))
     d_strength = -(a * df_dcap)[:, None] * tau + b[:, None] * n
@@ -180,7 +180,7 @@ def slider_soil_load(mesh: Mesh, soil: Soil, emb: Embedment, geom: SegmentGeomet
     cap_t, cap_n = capacities(mesh, soil, emb)
     k_t, k_n = cap_t / soil.slip_distance, cap_n / soil.slip_distance
     tau = geom.tangent
-    proj = geom.transverse_projector()
+    proj = geom.projector
     trial_t = np.einsum("ij,ij->i", committed - k_t[:, None] * displacement, tau)
     trial_n = np.einsum("nij,nj->ni", proj, committed - k_n[:, None] * displacement)
     f_t = np.clip(trial_t, -cap_t, cap_t)
@@ -189,7 +189,7 @@ def slider_soil_load(mesh: Mesh, soil: Soil, emb: Embedment, geom: SegmentGeomet
     scale_n = np.where(sliding_n, cap_n / np.where(norm_n > 0, norm_n, 1.0), 1.0)
     segment_force = f_t[:, None] * tau + scale_n[:, None] * trial_n
     stick_t = (np.abs(trial_t) < cap_t).astype(float)
-    tt = tau[:, :, None] * tau[:, None, :]
+    tt = geom.tangent_outer
     unit_n = trial_n / np.where(norm_n > 0, norm_n, 1.0)[:, None]
     radial = np.where(sliding_n[:, None, None], unit_n[:, :, None] * unit_n[:, None, :], 0.0)
     d_mid = -(stick_t * k_t)[:, None, None] * tt - (scale_n * k_n)[:, None, None] * (proj - radial)

@@ -53,9 +53,9 @@ def tension_load(mesh: Mesh, geom: SegmentGeometry, velocities: np.ndarray | Non
     force[1:] -= pulling
     taut = (geom.length > mesh.length).astype(float)
     stiff = np.ones_like(taut) if slack_tangent else taut
-    tt = geom.tangent[:, :, None] * geom.tangent[:, None, :]
+    tt = geom.tangent_outer
     k = ((stiff * mesh.axial_stiffness / mesh.length)[:, None, None] * tt
-         + (tension / geom.length)[:, None, None] * geom.transverse_projector())
+         + (tension / geom.length)[:, None, None] * geom.projector)
     load = NodalLoad(force, dfdy=BlockTridiagonal.from_segments(-k, k, k, -k))
     if velocities is not None:
         c = (taut * mesh.axial_damping / mesh.length)[:, None, None] * tt
