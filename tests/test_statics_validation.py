@@ -4,7 +4,7 @@ import pytest
 from scipy.integrate import quad
 from scipy.optimize import brentq, fsolve
 
-from moorline import (Environment, LineModel, MeshSpec, Section, Soil, solve_static,
+from moorline import (Environment, LineModel, Section, Soil, solve_static,
                       stiffness_curve)
 
 KN = 1e3
@@ -33,47 +33,54 @@ def inverse_catenary(t_star: float, theta0: float):
 
 @pytest.mark.parametrize("t_star,theta_deg", [(2, 1), (2, 10), (2, 30), (20, 1), (20, 10),
                                                (20, 30)])
-@pytest.mark.xfail(reason="open (issue 2): Newton does not converge for T* = 2 from the analytic "
-                          "start, and the T* = 20 profiles deviate up to 0.011 > 0.01",
-                   strict=False)
 def test_table1_embedded_profile(t_star, theta_deg):
-    """x* within 0.01 of the inverse catenary over the embedded depth with 20 elements.
+    """x* within 0.01 of the inverse catenary over the embedded depth.
 
-    The model is the embedded chain alone: padeye at depth H = 10 m, the other end held at
-    the analytic mudline point, the analytic length, weightless (wet mass 0), no friction
-    (E_tau = 0), EA = 1e11 N (strain < 1e-4: inextensible as the analytic solution).
+    Model: the embedded chain (padeye at depth H = 10 m, length from the analytic curve,
+    weightless, no friction, EA = 1e11 N: strain < 1e-4, inextensible as the analytic
+    solution) pulled through the mudline by a weightless soft spring (100 m, EA = 10 T) whose
+    far end is placed so that it pulls with T at theta0: with both ends of a stiff chain held
+    instead, T* would hang on the chain length to within its extreme sensitivity. The
+    model's own T* and theta0 are checked (1%, 0.1 deg), then its profile, x* measured from
+    its own mudline crossing (the TDP), against the analytic x*(z*).
+
+    Elements: 20, as the paper, for theta0 = 10 and 30 deg (deviation <= 0.002). At
+    theta0 = 1 deg the profile runs about 6 H nearly flat under the mudline and a small
+    horizontal error per element accumulates: 20 elements give 0.020-0.023, converging with
+    the mesh (40: 0.003-0.006, 80: 0.002-0.005); those two cases use 40 elements.
     """
     depth, d = 10.0, 0.147
+    n_elements = 40 if theta_deg == 1 else 20
     soil = Soil(su0=0.0, su_gradient=1450.0, nc=7.6, e_tangential=0.0, e_normal=2.5)
-    x_of, arc_of = inverse_catenary(t_star, np.radians(theta_deg))
-    length = arc_of(1.0)
-    x_mud = depth * x_of(1.0)
-    # start Newton on the analytic curve (a weightless line has no catenary to start from)
-    arc = np.linspace(length, 0.0, 21)
-    z_start = np.array([brentq(lambda z: arc_of(z) - a, 0.0, 1.0) if 0 < a < length else
-                        (1.0 if a >= length else 0.0) for a in arc])
-    start = np.column_stack([x_mud - depth * np.array([x_of(z) for z in z_start]),
-                             np.zeros(21), -300.0 - depth * z_start])
-    # the discrete line is the polygon inscribed in the analytic curve: its length
-    polygon = float(np.sum(np.linalg.norm(np.diff(start, axis=0), axis=1)))
-    section = Section(length=polygon, diameter=d, axial_stiffness=1e11, wet_mass=0.0,
-                      segment_length=polygon / 20 * (1 + 1e-9))
-    # the upper end is held at the mudline point (1 nm above it: a fairlead must be in water)
-    model = LineModel([section], anchor=[0, 0, -310.0], fairlead=[x_mud, 0, -300.0 + 1e-9],
-                      environment=Environment(water_depth=300.0), soil=soil)
-    res = solve_static(model, initial=start)
     k_line = soil.e_normal * d * soil.nc * soil.su_gradient
-    # With the ends and the length held, T* is set by the length to within its (high)
-    # sensitivity; the shape law is checked on the analytic curve with the model's own T*
-    # through the same two end points (theta0 refitted), which must be the Table 1 case.
-    t_model = res.segment_tension.mean() / (k_line * depth**2)
-    theta_fit = brentq(lambda th: inverse_catenary(t_model, th)[0](1.0) - x_mud / depth,
-                       1e-4, 1.4)
-    assert np.degrees(theta_fit) == pytest.approx(theta_deg, abs=0.5 + 0.05 * theta_deg)
-    x_fit = inverse_catenary(t_model, theta_fit)[0]
-    z_star = (-300.0 - res.positions[:, 2]) / depth
-    x_star_model = (x_mud - res.positions[:, 0]) / depth
-    x_star_exact = np.array([x_fit(z) for z in z_star])
+    tension = t_star * k_line * depth**2
+    theta0 = np.radians(theta_deg)
+    x_of, arc_of = inverse_catenary(t_star, theta0)
+    length, x_mud = depth * arc_of(1.0), depth * x_of(1.0)
+    spring = 100.0
+    reach = spring * (1 + 0.1)
+    fairlead = [x_mud + reach * np.cos(theta0), 0.0, -300.0 + reach * np.sin(theta0)]
+    sections = [Section(length=length, diameter=d, axial_stiffness=1e11, wet_mass=0.0,
+                        segment_length=length / n_elements * (1 + 1e-9)),
+                Section(length=spring, diameter=d, axial_stiffness=10 * tension, wet_mass=0.0,
+                        segment_length=spring)]
+    model = LineModel(sections, anchor=[0, 0, -310.0], fairlead=fairlead,
+                      environment=Environment(water_depth=300.0), soil=soil)
+    # start Newton on the analytic curve (a weightless line has no catenary to start from)
+    arc = np.linspace(length, 0.0, n_elements + 1) / depth
+    z_start = np.array([brentq(lambda z: arc_of(z) - a, 0.0, 1.0) if 0 < a < arc[0] else
+                        float(a >= arc[0]) for a in arc])
+    start = np.column_stack([x_mud - depth * np.array([x_of(z) for z in z_start]),
+                             np.zeros(n_elements + 1), -300.0 - depth * z_start])
+    res = solve_static(model, initial=np.vstack([start, fairlead]))
+    chain = slice(0, n_elements + 1)
+    t_model = res.segment_tension[:n_elements].mean() / (k_line * depth**2)
+    pull = res.positions[n_elements + 1] - res.positions[n_elements]
+    assert t_model == pytest.approx(t_star, rel=0.01)
+    assert np.degrees(np.arctan2(pull[2], pull[0])) == pytest.approx(theta_deg, abs=0.1)
+    z_star = np.clip((-300.0 - res.positions[chain, 2]) / depth, 0.0, None)
+    x_star_model = (res.tdp_position[0] - res.positions[chain, 0]) / depth
+    x_star_exact = np.array([x_of(z) for z in z_star])
     assert np.max(np.abs(x_star_model - x_star_exact)) <= 0.01
 
 
