@@ -86,7 +86,8 @@ def solve_static(model: LineModel, fairlead=None, *, mesh: Mesh | None = None,
     initial : ndarray (n_nodes, 3), optional  [m]  starting positions (warm start); the
         catenary of :mod:`moorline.catenary` by default. Where its end nodes are not at the
         padeye and the fairlead, every node is moved by the ends' displacements weighted by
-        its arc length (so that no segment starts crushed or overstretched).
+        its arc length; if that leaves a segment slack that was taut, the catenary guess is
+        used instead (a slack segment gives Newton no stiffness to start from).
     tolerance : float  converged when the largest nodal force residual is at most
         ``tolerance`` times the largest segment tension.
 
@@ -96,12 +97,9 @@ def solve_static(model: LineModel, fairlead=None, *, mesh: Mesh | None = None,
     """
     fairlead = model.fairlead if fairlead is None else model.check_fairlead(fairlead)
     mesh = discretise(model) if mesh is None else mesh
-    if initial is None:
+    y = None if initial is None else _warm_start(model, mesh, np.array(initial, float), fairlead)
+    if y is None:
         y = initial_positions(model, mesh, fairlead)
-    else:
-        y = np.array(initial, dtype=float)
-        share = mesh.arc_length / mesh.arc_length[-1]        # move the nodes with the ends
-        y += np.outer(1.0 - share, model.anchor - y[0]) + np.outer(share, fairlead - y[-1])
     state = static_forces(model, mesh, y)
     max_step = MAX_STEP * float(np.max(mesh.length))
     damping = 1.0
@@ -117,8 +115,28 @@ def solve_static(model: LineModel, fairlead=None, *, mesh: Mesh | None = None,
     raise ConvergenceError(
         f"static solve of {model.name or 'line'} did not converge in {max_iterations} "
         f"iterations: largest residual {res_max:.4g} N "
-        f"(tolerance {tolerance * force_scale(mesh, state.tension):.4g} N)",
-        iterations=max_iterations, residual=res_max)
+        f"(tolerance {tolerance * force_scale(mesh, state.tension):.4g} N)"
+        + _slack_embedded_hint(mesh, state), iterations=max_iterations, residual=res_max)
+
+
+def _slack_embedded_hint(mesh: Mesh, state: StaticForces) -> str:
+    """Why a line with slack embedded chain has no static solution, when that is the case."""
+    slack = (state.embedment.fraction > 0) & (state.tension < 1e-3 * force_scale(mesh, state.tension))
+    if not np.any(slack):
+        return ""
+    return (f"; {int(np.sum(slack))} embedded segments are slack: the paper's static soil law "
+            "(bearing always at its capacity, Eq. 19) has no equilibrium for embedded chain "
+            "that the line does not pull taut; move the fairlead farther from the padeye")
+
+
+def _warm_start(model: LineModel, mesh: Mesh, initial: np.ndarray,
+                fairlead: np.ndarray) -> np.ndarray | None:
+    """``initial`` with its ends moved to the padeye and ``fairlead`` (see solve_static)."""
+    share = mesh.arc_length / mesh.arc_length[-1]
+    moved = initial + (np.outer(1.0 - share, model.anchor - initial[0])
+                       + np.outer(share, fairlead - initial[-1]))
+    stretch = lambda y: np.linalg.norm(np.diff(y, axis=0), axis=1) > mesh.length  # noqa: E731
+    return None if np.any(stretch(initial) & ~stretch(moved)) else moved
 
 
 def _damped_newton_step(model, mesh, y, state, max_step, damping, min_damping=1e-4):

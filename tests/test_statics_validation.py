@@ -4,7 +4,7 @@ import pytest
 from scipy.integrate import quad
 from scipy.optimize import brentq, fsolve
 
-from moorline import (Environment, LineModel, Section, Soil, solve_static,
+from moorline import (ConvergenceError, Environment, LineModel, Section, Soil, solve_static,
                       stiffness_curve)
 
 KN = 1e3
@@ -150,12 +150,16 @@ def test_stiffness_curve_monotonic_and_consistent(case):
 def test_static_converges(case, letter, fairlead):
     """Residual <= 1e-6 of the largest tension, slack to taut and out of plane.
 
-    Case A with the fairlead at x = 150 m is left out (xfail): there the line is slack at its
-    embedded padeye and the paper's fully mobilised bearing (many times the chain weight at
-    10 m depth) has no equilibrium that Newton finds; see the closing note of the issue.
+    Case A with the fairlead at x = 150 m is the exception, and must fail clearly: the line
+    is slack at its embedded padeye (the solutions exist down to x = 164.5 m, where the first
+    segment's tension has fallen to 0.1 kN), and the paper's static bearing, always at its
+    capacity (about 40 kN/m at 10 m depth, eleven times the chain's weight), has nothing to
+    balance it on slack chain.
     """
     if letter == "A" and fairlead[0] == 150:
-        pytest.xfail("no static equilibrium under the paper's soil law found (slack, embedded)")
+        with pytest.raises(ConvergenceError, match="embedded segments are slack"):
+            solve_static(case(letter), list(fairlead))
+        return
     res = solve_static(case(letter), list(fairlead))
     assert res.residual <= 1e-6 * res.segment_tension.max()
 
