@@ -2,8 +2,8 @@
 
 ``F(y) = T + W + F_soil (+ seabed, + current drag) = 0`` at the interior nodes, the padeye and
 the fairlead held; Jacobian ``J = K_Te + K_S`` (Eq. 15-25), block tridiagonal, solved banded
-at a cost linear in the number of segments. Each Newton step is limited in length and
-backtracked until the force residual decreases.
+at a cost linear in the number of segments. Each Newton step is capped in length and damped
+by Deuflhard's natural monotonicity test (:mod:`moorline.newton`).
 """
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .banded import BlockTridiagonal, banded_solver
+from .banded import BlockTridiagonal
 from .catenary import initial_positions
 from .errors import ConvergenceError
 from .forces import NodalLoad, SegmentGeometry
@@ -22,6 +22,7 @@ from .forces.tension import tension_gradient, tension_load
 from .forces.weight import weight_load
 from .mesh import Mesh, discretise
 from .model import LineModel
+from .newton import damped_step
 from .results import LineResult, line_result
 
 #: Default convergence tolerance: largest nodal residual / largest segment tension.
@@ -110,8 +111,9 @@ def solve_static(model: LineModel, fairlead=None, *, mesh: Mesh | None = None,
             return _result(model, mesh, y, state, iteration, res_max)
         if iteration == max_iterations:
             break
-        y, state, damping = _damped_newton_step(model, mesh, y, state, max_step,
-                                                min(1.0, 4.0 * damping))
+        y, state, damping = damped_step(lambda p: static_forces(model, mesh, p),
+                                        lambda st: st.total[1:-1], y, state, state.jacobian,
+                                        max_step=max_step, damping=min(1.0, 4.0 * damping))
     raise ConvergenceError(
         f"static solve of {model.name or 'line'} did not converge in {max_iterations} "
         f"iterations: largest residual {res_max:.4g} N "
@@ -137,50 +139,6 @@ def _warm_start(model: LineModel, mesh: Mesh, initial: np.ndarray,
                        + np.outer(share, fairlead - initial[-1]))
     stretch = lambda y: np.linalg.norm(np.diff(y, axis=0), axis=1) > mesh.length  # noqa: E731
     return None if np.any(stretch(initial) & ~stretch(moved)) else moved
-
-
-def _damped_newton_step(model, mesh, y, state, max_step, damping, min_damping=1e-4):
-    """One Newton step damped by Deuflhard's natural monotonicity test.
-
-    The step ``dy = -J^-1 F`` is accepted at a fraction ``lam`` when the simplified Newton
-    correction there, ``J^-1 F(y + lam dy)`` with the same J, is shorter than
-    ``(1 - lam/4) |dy|``. Measured in metres, the test is unaffected by the stiff axial
-    springs that make the raw force residual a poor guide; the step is also capped at
-    ``max_step`` per node.
-    """
-    solve = _factorised(state.jacobian)
-    step = _pad(solve(-state.total[1:-1]))
-    longest = float(np.max(np.linalg.norm(step, axis=1)))
-    if longest > max_step:
-        step *= max_step / longest
-    size = np.linalg.norm(step)
-    lam = damping
-    while True:
-        trial = y + lam * step
-        trial_state = static_forces(model, mesh, trial)
-        correction = np.linalg.norm(solve(-trial_state.total[1:-1]))
-        if correction <= (1.0 - 0.25 * lam) * size or lam <= min_damping:
-            return trial, trial_state, lam
-        lam = max(0.5 * lam, min_damping)
-
-
-def _pad(interior: np.ndarray) -> np.ndarray:
-    full = np.zeros((len(interior) + 2, 3))
-    full[1:-1] = interior
-    return full
-
-
-def _factorised(jacobian: BlockTridiagonal):
-    """A solver ``rhs -> J^-1 rhs`` for the interior nodes, factorised once; directions with
-    no stiffness (slack segments) get a small diagonal floor."""
-    diag = np.einsum("nii->ni", jacobian.diag)
-    floor = 1e-9 * float(np.max(np.abs(diag))) if diag.size else 1.0
-    weak = np.abs(diag) < floor
-    if np.any(weak):
-        jacobian = BlockTridiagonal(jacobian.diag.copy(), jacobian.upper, jacobian.lower)
-        idx = np.nonzero(weak)
-        jacobian.diag[idx[0], idx[1], idx[1]] -= floor
-    return banded_solver(jacobian)
 
 
 def _result(model, mesh, y, state, iterations, residual) -> LineResult:

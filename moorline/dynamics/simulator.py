@@ -235,7 +235,7 @@ class LineSimulator:
             residual = (forces.total - inertia)[1:-1]
             res_max = float(np.max(np.abs(residual))) if len(residual) else 0.0
             if res_max <= self.tolerance * force_scale(self.mesh, forces.tension):
-                if sc.alpha_f or sc.alpha_m:      # report the loads at t1, not the alpha point
+                if sc.alpha_f:                    # report the loads at t1, not the alpha point
                     forces = dynamic_forces(self.model, self.mesh, self._mass, y1, v1,
                                             state.soil, 0.5 * (y1[:-1] + y1[1:]) - mid0)
                 soil = forces.soil if forces.soil is not None else state.soil
