@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from moorline.dynamics import LineSimulator, SimulatorState
+from moorline.io.config import load_config
 
 
 def smooth_ramp(t, period, ramp_periods=1.0):
@@ -56,3 +57,43 @@ def test_section52_slow_surge_case_d(case):
     run = surge(sim, x0, 12.0, 100.0, 2, 0.5)
     last = run[:, 0] > 100.0
     assert run[last, 1].max() / 1e3 == pytest.approx(10238.9, rel=0.02)
+
+
+def _positions_after(scheme, rho_inf, dt_max):
+    from moorline.prescribed import Surge
+
+    sim = LineSimulator(load_config("xiong2016-D"), dt_max=dt_max, scheme=scheme,
+                        rho_inf=rho_inf)
+    x0 = sim.initialise().positions[-1].copy()
+    return sim.advance_path(10.0, Surge(3.0, 20.0).path(x0)).positions
+
+
+@pytest.mark.parametrize("scheme,rho_inf", [("newmark", 1.0), ("generalized-alpha", 0.0)])
+def test_schemes_are_second_order(scheme, rho_inf):
+    """Node positions after 10 s of a smooth surge (Case D, 3 m / 20 s): the error against a
+    dt = 1/160 s reference falls as dt^p with a fitted p >= 1.6 over dt = 0.2, 0.1, 0.05 s
+    (measured 1.7-2.1; Newmark average acceleration and generalised-alpha are second order)."""
+    ref = _positions_after(scheme, rho_inf, 1 / 160)
+    dts = np.array([0.2, 0.1, 0.05])
+    errors = [np.max(np.abs(_positions_after(scheme, rho_inf, dt) - ref)) for dt in dts]
+    order = np.polyfit(np.log(dts), np.log(errors), 1)[0]
+    assert order >= 1.6
+
+
+def test_any_communication_step_works(case):
+    """Steps from 1e-4 s to 10 s, fixed or variable, reach the same state as uniform steps
+    of dt_max (the fairlead moving linearly within each call; the slow motion keeps the
+    difference of the two paths small)."""
+    model = case("D")
+    ends = np.array([1e-4, 2e-4, 0.05, 0.3, 10.3, 20.3, 20.31, 25.0])
+    target = lambda t: np.array([200.0 + 2.0 * np.sin(2 * np.pi * t / 100.0), 0.0, 0.0])  # noqa: E731
+    varied = LineSimulator(model, dt_max=0.1)
+    varied.initialise()
+    for t in ends:
+        res_varied = varied.advance(float(t), target(t))
+    uniform = LineSimulator(model, dt_max=0.1)
+    uniform.initialise()
+    for k in range(1, 251):
+        res_uniform = uniform.advance(k / 10.0, target(k / 10.0))
+    assert res_varied.time == res_uniform.time == 25.0
+    assert res_varied.fairlead_tension == pytest.approx(res_uniform.fairlead_tension, rel=2e-3)

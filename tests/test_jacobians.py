@@ -1,4 +1,6 @@
 """Every analytic Jacobian against central finite differences (rel. err <= 1e-6)."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -112,8 +114,11 @@ def test_soil_slider_elastic_tangent(state_a):
     assert rel_err(analytic, fd_jacobian(fun, y1)) <= 1e-6
 
 
-def test_dynamic_loads_velocity_jacobian(state_a):
+@pytest.mark.parametrize("axial_damping", [0.0, 2.0e7])
+def test_dynamic_loads_velocity_jacobian(state_a, axial_damping):
+    """All velocity-dependent loads together (drag, soil, optional axial damping [N s])."""
     model, mesh, y, v = state_a
+    mesh = replace(mesh, axial_damping=np.full(mesh.n_segments, axial_damping))
     soil = static_forces(model, mesh, y).soil
     zero = np.zeros((mesh.n_segments, 3))
     mass = node_mass(mesh)
