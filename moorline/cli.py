@@ -1,4 +1,4 @@
-"""Command line: ``moorline cases | static | stiffness | simulate`` (``moorline --help``).
+"""Command line: ``moorline cases | static | stiffness | simulate | export-moordyn``.
 
 One ``_cmd_<name>(args)`` function per subcommand, registered in :func:`build_parser`;
 heavy imports happen inside the commands. Configuration errors exit with status 2 and
@@ -118,6 +118,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_export_moordyn(args: argparse.Namespace) -> int:
+    from .io.moordyn import main_export
+
+    return main_export(args.config, args.out)
+
+
 class _progress:
     """A tqdm bar on a terminal when tqdm is installed; otherwise nothing."""
 
@@ -197,6 +203,12 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--json", action="store_true",
                           help="print the last-period statistics as one JSON object (SI)")
     simulate.set_defaults(func=_cmd_simulate)
+
+    export = commands.add_parser("export-moordyn", help="write a MoorDyn v2 input file "
+                                                        "(soil as extension options MoorDyn ignores)")
+    export.add_argument("config", metavar="CASE_OR_FILE", help=config_help)
+    export.add_argument("out", metavar="OUT.dat", help="the MoorDyn input file to write")
+    export.set_defaults(func=_cmd_export_moordyn)
     return parser
 
 

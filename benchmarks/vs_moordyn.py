@@ -1,0 +1,99 @@
+"""moorline against MoorDyn on one deck and one prescribed surge: speed and peak tension.
+
+Both tools read the same MoorDyn file and follow the same fairlead motion
+``x = x0 + r(t) a sin(2 pi t / T)`` (one-period smooth ramp, then ``periods - 1`` more), with
+the same coupling step. MoorDyn runs at dtM = 4, 2, 1, ... ms down to ``--finest``; its
+converged peak is the finest run's. The table gives, for each run, the wall-clock time
+(initial conditions excluded), the real-time factor (simulated / wall seconds), and the
+peak and mean fairlead tension over the last period. MoorDyn's "default" is its own dtM
+when the deck gives none (CFL 0.5), run on a copy of the deck without its dtM row.
+
+Run: python benchmarks/vs_moordyn.py [DECK] [--amplitude 6 --period 10 ...]
+(needs ``pip install moordyn``; default deck: tests/data/xiong2016-D-zeta05.dat)
+"""
+from __future__ import annotations
+
+import argparse
+import re
+import shutil
+import tempfile
+from pathlib import Path
+
+from moorline.crosscheck import SurgeRun, moordyn_surge, moorline_surge
+from moorline.io.moordyn import MoorDynDeck, read_moordyn_deck
+from moorline.prescribed import Surge
+
+ROOT = Path(__file__).resolve().parent.parent
+KN = 1e3
+
+
+def moordyn_or_none(path: Path, deck: MoorDynDeck, motion: Surge, args,
+                    dtm: float | None) -> SurgeRun | None:
+    """A MoorDyn run, None when it fails (NaN: dtM beyond its stability limit)."""
+    try:
+        return moordyn_surge(path, deck, motion, args.periods * args.period, args.dt, dtm=dtm)
+    except RuntimeError:
+        return None
+
+
+def without_dtm(path: Path, folder: Path) -> Path:
+    """A copy of the deck without its dtM row (MoorDyn then picks dtM from its CFL 0.5)."""
+    copy = folder / f"{path.stem}-default.dat"
+    text = path.read_text(encoding="utf-8")
+    copy.write_text(re.sub(r"(?im)^\s*\S+\s+dtM\b.*\n", "", text), encoding="utf-8")
+    return copy
+
+
+def row(label: str, run: SurgeRun | None, period: float, reference: float | None) -> str:
+    if run is None:
+        return f"{label:<34}{'failed (NaN)':>12}"
+    peak, mean = run.last_period(period)
+    off = f"{(peak / reference - 1) * 100:+8.2f}%" if reference else ""
+    return (f"{label:<34}{run.wall:10.2f} s{run.real_time_factor:10.1f}"
+            f"{peak / KN:12.1f}{mean / KN:12.1f}{off}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("deck", nargs="?", default=ROOT / "tests/data/xiong2016-D-zeta05.dat",
+                        type=Path)
+    parser.add_argument("--amplitude", type=float, default=6.0, help="[m]")
+    parser.add_argument("--period", type=float, default=10.0, help="[s]")
+    parser.add_argument("--periods", type=int, default=3, help="periods, ramp included")
+    parser.add_argument("--dt", type=float, default=0.01, help="coupling step [s]")
+    parser.add_argument("--dt-max", type=float, default=0.05, help="moorline dt_max [s]")
+    parser.add_argument("--finest", type=float, default=1.25e-4, help="finest dtM [s]")
+    args = parser.parse_args()
+
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        path = Path(shutil.copy(args.deck, folder))
+        deck = read_moordyn_deck(path)
+        motion = Surge(args.amplitude, args.period)
+        dtms = [0.004]
+        while dtms[-1] / 2 >= args.finest * (1 - 1e-9):
+            dtms.append(dtms[-1] / 2)
+        runs = {dtm: moordyn_or_none(path, deck, motion, args, dtm) for dtm in dtms}
+        default_path = without_dtm(path, folder)
+        default = moordyn_or_none(default_path, read_moordyn_deck(default_path), motion, args,
+                                  None)
+        ours = moorline_surge(deck, motion, args.periods * args.period, args.dt,
+                              dt_max=args.dt_max)
+
+    converged = runs[dtms[-1]].last_period(args.period)[0]
+    coarsest = next(dtm for dtm in dtms if runs[dtm] is not None
+                    and abs(runs[dtm].last_period(args.period)[0] / converged - 1) <= 0.005)
+    print(f"{args.deck.name}: surge a = {args.amplitude:g} m, T = {args.period:g} s, "
+          f"{args.periods} periods, coupling step {args.dt:g} s")
+    print(f"{'run':<34}{'wall':>12}{'RTF':>10}{'peak kN':>12}{'mean kN':>12}{'vs conv.':>9}")
+    for dtm in dtms:
+        mark = "  <- coarsest within 0.5%" if dtm == coarsest else ""
+        print(row(f"MoorDyn dtM {dtm * 1e3:g} ms", runs[dtm], args.period, converged) + mark)
+    print(row("MoorDyn default dtM (CFL 0.5)", default, args.period, converged))
+    print(row(f"moorline dt_max {args.dt_max:g} s", ours, args.period, converged))
+    ratio = ours.real_time_factor / runs[coarsest].real_time_factor
+    print(f"real-time factor moorline / MoorDyn at dtM {coarsest * 1e3:g} ms: {ratio:.2f}")
+
+
+if __name__ == "__main__":
+    main()
