@@ -20,6 +20,7 @@ import tempfile
 from pathlib import Path
 
 from moorline.crosscheck import SurgeRun, moordyn_surge, moorline_surge
+from moorline.dynamics.simulator import DEFAULT_DT_MAX
 from moorline.io.moordyn import MoorDynDeck, read_moordyn_deck
 from moorline.prescribed import Surge
 
@@ -60,8 +61,9 @@ def main() -> None:
     parser.add_argument("--amplitude", type=float, default=6.0, help="[m]")
     parser.add_argument("--period", type=float, default=10.0, help="[s]")
     parser.add_argument("--periods", type=int, default=3, help="periods, ramp included")
-    parser.add_argument("--dt", type=float, default=0.01, help="coupling step [s]")
-    parser.add_argument("--dt-max", type=float, default=0.05, help="moorline dt_max [s]")
+    parser.add_argument("--dt", type=float, default=0.1, help="coupling step [s]")
+    parser.add_argument("--dt-max", type=float, default=DEFAULT_DT_MAX,
+                        help="moorline dt_max [s] (default: the solver's)")
     parser.add_argument("--finest", type=float, default=1.25e-4, help="finest dtM [s]")
     args = parser.parse_args()
 
