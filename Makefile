@@ -1,4 +1,5 @@
-# moorline: `make demo` runs the paper's Case A end to end, `make test` runs the tests.
+# moorline: `make demo` runs the paper's Case A end to end (statics, then the FMU through
+# fmpy at 6 m / 10 s), `make test` runs the tests, `make bench` the benchmarks.
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
@@ -14,12 +15,16 @@ $(STAMP): pyproject.toml
 
 demo: $(STAMP)
 	$(PY) -m moorline static xiong2016-A
+	$(PY) fmu_src/demo.py --out build/demo
 
 test: $(STAMP)
 	$(PY) -m pytest -q
 
 bench: $(STAMP)
 	$(PY) benchmarks/bench_static.py
+	$(PY) benchmarks/bench_dynamics.py
+	$(PY) benchmarks/bench_fmu.py
+	$(PY) benchmarks/vs_moordyn.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info

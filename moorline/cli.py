@@ -83,7 +83,7 @@ def _cmd_stiffness(args: argparse.Namespace) -> int:
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from .dynamics import LineSimulator
     from .io import load_config
-    from .prescribed import Surge, run_surge
+    from .prescribed import Surge, run_surge, stats_table
 
     model = load_config(args.config)
     surge = Surge(args.amplitude, args.period, args.ramp_periods)
@@ -109,12 +109,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         return 0
     print(f"{model.name}: a = {args.amplitude:g} m, T = {args.period:g} s, "
           f"{args.periods:g} periods; statistics over the last period")
-    print(f"{'':<18}{'max kN':>10}{'min kN':>10}{'mean kN':>10}")
-    for name in ("fairlead_tension", "anchor_tension"):
-        s = stats[name]
-        print(f"{name:<18}{s['max'] / KN:10.1f}{s['min'] / KN:10.1f}{s['mean'] / KN:10.1f}")
-    print(f"TDP x             {stats['tdp_x']['min']:.2f} .. {stats['tdp_x']['max']:.2f} m")
-    print(f"real-time factor  {stats['real_time_factor']:.1f}")
+    print(stats_table(stats))
     return 0
 
 

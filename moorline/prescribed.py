@@ -136,3 +136,25 @@ def run_surge(sim, surge: Surge, periods: float, dt: float,
         series.failure = exc
     series.wall_time = _clock.perf_counter() - t0
     return series
+
+
+def stats_table(stats: dict) -> str:
+    """The text table of ``moorline simulate``'s statistics.
+
+    Parameters
+    ----------
+    stats : dict  :meth:`TimeSeries.last_period_stats` [SI] and ``real_time_factor``.
+
+    Returns
+    -------
+    str  max/min/mean fairlead and anchor tension [kN], the TDP x range [m] and the
+    real-time factor, one line each.
+    """
+    lines = [f"{'':<18}{'max kN':>10}{'min kN':>10}{'mean kN':>10}"]
+    for name in ("fairlead_tension", "anchor_tension"):
+        s = stats[name]
+        lines.append(f"{name:<18}{s['max'] / 1e3:10.1f}{s['min'] / 1e3:10.1f}"
+                     f"{s['mean'] / 1e3:10.1f}")
+    lines.append(f"TDP x             {stats['tdp_x']['min']:.2f} .. {stats['tdp_x']['max']:.2f} m")
+    lines.append(f"real-time factor  {stats['real_time_factor']:.1f}")
+    return "\n".join(lines)

@@ -1,0 +1,132 @@
+"""FMU timings: real-time factor of MooringLine.fmu driven by fmpy against the same run made
+directly with LineSimulator (same steps, same C1 fairlead path), and the overhead of one
+doStep; then why the FMU's path is C1: the peak tension at 0.1 s and 0.01 s communication
+steps with a piecewise-linear and with the C1 path (direct runs, 0.01 s internal steps).
+
+Run: python benchmarks/bench_fmu.py [--config xiong2016-A] [--duration 20]
+(figures are ratios within this one run; the FMU is built into a temporary folder). The
+internal step is the solver's default unless ``--dt-max`` says otherwise; the path
+comparison uses 0.01 s internal steps on purpose, so that only the path differs.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "fmu_src"))
+sys.path.insert(0, str(ROOT))
+
+import build_fmu  # noqa: E402
+from fmpy_runner import OUTPUTS, FmpyLine, FmuFile, direct_run, fairlead_positions  # noqa: E402
+from moorline.dynamics import LineSimulator  # noqa: E402
+from moorline.dynamics.simulator import DEFAULT_DT_MAX  # noqa: E402
+from moorline.io.config import load_config  # noqa: E402
+from moorline.prescribed import Surge  # noqa: E402
+
+TENSION = OUTPUTS.index("fairlead_tension")
+
+
+def direct(config: str, times, positions, dt_max: float, c1: bool = True) -> np.ndarray:
+    """Fairlead tension [N] after every step of :func:`fmpy_runner.direct_run`."""
+    return direct_run(config, times, positions, c1=c1, dt_max=dt_max)[1:, TENSION]
+
+
+class SolverClock:
+    """Time spent inside LineSimulator.advance (the FMU runs in this process): the rest of a
+    doStep is the FMU's overhead (fmpy, pythonfmu's C layer, the slave's own work)."""
+
+    def __init__(self):
+        self.seconds = 0.0
+
+    def __enter__(self):
+        original = self.original = LineSimulator.advance
+
+        def timed(sim, *args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return original(sim, *args, **kwargs)
+            finally:
+                self.seconds += time.perf_counter() - t0
+
+        LineSimulator.advance = timed
+        return self
+
+    def __exit__(self, *exc):
+        LineSimulator.advance = self.original
+
+
+def through_fmu(fmu, config, times, positions, dt_max):
+    """Fairlead tension after every step, wall time in doStep+getReal, time in the solver."""
+    line = FmpyLine(fmu, config=config, dt_max=dt_max)
+    try:
+        with SolverClock() as clock:
+            t0 = time.perf_counter()
+            out = line.run(times, positions)
+            wall = time.perf_counter() - t0
+    finally:
+        line.close()
+    return out[:, TENSION], wall, clock.seconds
+
+
+def best_of(fun, repeat: int) -> tuple[float, object]:
+    best, value = np.inf, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        value = fun()
+        best = min(best, time.perf_counter() - t0)
+    return best, value
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--config", default="xiong2016-A")
+    parser.add_argument("--amplitude", type=float, default=6.0)
+    parser.add_argument("--period", type=float, default=10.0)
+    parser.add_argument("--duration", type=float, default=20.0, help="simulated [s]")
+    parser.add_argument("--dt-max", type=float, default=DEFAULT_DT_MAX,
+                        help="internal step [s] (default: the solver's, %(default)g)")
+    parser.add_argument("--repeat", type=int, default=2)
+    args = parser.parse_args(argv)
+
+    x0 = load_config(args.config).fairlead
+    surge = Surge(args.amplitude, args.period)
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        fmu = FmuFile.open(build_fmu.build("xiong2016-A", tmp))
+        print(f"FMU built and extracted in {time.perf_counter() - t0:.1f} s")
+        print(f"\n{args.config}, a = {args.amplitude:g} m, T = {args.period:g} s, "
+              f"{args.duration:g} s simulated, dt_max {args.dt_max:g} s, best of {args.repeat}")
+        print(f"{'step [s]':>8} {'doSteps':>8} {'direct RTF':>11} {'FMU RTF':>8} "
+              f"{'FMU overhead/doStep':>20} {'max |dT|/T':>11}")
+        for step in (0.01, 0.05, 0.1):
+            times = step * np.arange(int(round(args.duration / step)) + 1)
+            positions = fairlead_positions(surge, x0, times)
+            wall_d, ref = best_of(lambda: direct(args.config, times, positions, args.dt_max),
+                                  args.repeat)
+            runs = [through_fmu(fmu, args.config, times, positions, args.dt_max)
+                    for _ in range(args.repeat)]
+            got, wall_f, _ = min(runs, key=lambda r: r[1])
+            overhead = min(w - s for _, w, s in runs)
+            n = len(times) - 1
+            print(f"{step:8.2f} {n:8d} {args.duration / wall_d:11.1f} "
+                  f"{args.duration / wall_f:8.1f} {overhead / n * 1e6:17.0f} us "
+                  f"{np.max(np.abs(got / ref - 1.0)):11.1e}")
+
+    print("\nPeak fairlead tension [kN] over 12 s, 0.01 s internal steps (direct runs):")
+    print(f"{'path':>7} {'0.1 s steps':>12} {'0.01 s steps':>13} {'difference':>11}")
+    times_for = {h: h * np.arange(int(round(12.0 / h)) + 1) for h in (0.1, 0.01)}
+    for c1 in (False, True):
+        peaks = [direct(args.config, t, fairlead_positions(surge, x0, t), 0.01, c1=c1).max()
+                 / 1e3 for t in times_for.values()]
+        print(f"{'C1' if c1 else 'linear':>7} {peaks[0]:12.1f} {peaks[1]:13.1f} "
+              f"{peaks[0] / peaks[1] - 1:+11.2%}")
+
+
+if __name__ == "__main__":
+    main()
