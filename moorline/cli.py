@@ -100,7 +100,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         plot_time_series(series, args.plot, f"{model.name}: a = {args.amplitude:g} m, "
                                             f"T = {args.period:g} s")
     if series.failure is not None:
-        return _fail(f"solver failed at t = {series.failure.time:.6g} s: {series.failure}"
+        return _fail(f"run stopped at t = {series.failure_time:.6g} s: {series.failure}"
                      + (f" (CSV written up to the failure: {args.csv})" if args.csv else ""), 1)
     stats = {**series.last_period_stats(args.period),
              "real_time_factor": series.real_time_factor}

@@ -80,11 +80,14 @@ def result_row(res: LineResult) -> list[float]:
 
 @dataclass
 class TimeSeries:
-    """Rows of :data:`COLUMNS`, the wall time of the time loop, and a failure if any."""
+    """Rows of :data:`COLUMNS`, the wall time of the time loop, and a failure if any: the
+    solver's ConvergenceError, or the ConfigError of a fairlead driven out of reach, with
+    ``failure_time`` the time of the step that failed [s]."""
 
     rows: list = field(default_factory=list)
     wall_time: float = 0.0
-    failure: ConvergenceError | None = None
+    failure: ConvergenceError | ConfigError | None = None
+    failure_time: float | None = None
 
     def column(self, name: str) -> np.ndarray:
         return np.array([row[COLUMNS.index(name)] for row in self.rows])
@@ -118,7 +121,7 @@ def run_surge(sim, surge: Surge, periods: float, dt: float,
               progress: Callable[[int], None] | None = None) -> TimeSeries:
     """Drive an initialised :class:`~moorline.dynamics.LineSimulator` along ``surge`` for
     ``periods`` periods, recording every ``dt`` [s]; a solver failure ends the series early
-    and is kept in ``TimeSeries.failure``."""
+    and is kept in ``TimeSeries.failure``; so does a fairlead driven out of the line's reach."""
     if not (dt > 0 and periods > 0):
         raise ConfigError("dt" if not dt > 0 else "periods", dt if not dt > 0 else periods,
                           "must be > 0")
@@ -129,11 +132,12 @@ def run_surge(sim, surge: Surge, periods: float, dt: float,
     t0 = _clock.perf_counter()
     try:
         for k in range(1, n + 1):
-            series.rows.append(result_row(sim.advance_path(start.time + k * dt, path)))
+            t = start.time + k * dt
+            series.rows.append(result_row(sim.advance_path(t, path)))
             if progress is not None:
                 progress(1)
-    except ConvergenceError as exc:
-        series.failure = exc
+    except (ConvergenceError, ConfigError) as exc:
+        series.failure, series.failure_time = exc, t
     series.wall_time = _clock.perf_counter() - t0
     return series
 

@@ -42,3 +42,13 @@ def test_simulate_failure_keeps_csv_and_exits_nonzero(tmp_path, capsys, monkeypa
     assert len(err) == 1 and "t = 0.6 s" in err[0]
     rows = list(csv.reader(out_csv.open()))
     assert float(rows[-1][0]) == pytest.approx(0.5)
+
+
+def test_simulate_out_of_reach_stops_with_the_reason(tmp_path, capsys):
+    out_csv = tmp_path / "run.csv"
+    args = ARGS[:2] + ["--amplitude", "300", "--period", "10", "--periods", "1", "--dt", "0.1"]
+    assert cli.main(args + ["--csv", str(out_csv)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "the line reaches" in err[0] and "run stopped at t =" in err[0]
+    rows = list(csv.reader(out_csv.open()))
+    assert 1 < len(rows) < 102

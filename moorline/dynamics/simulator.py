@@ -171,8 +171,15 @@ class LineSimulator:
 
     def advance_path(self, time: float, path) -> LineResult:
         """Advance to ``time`` with the fairlead following ``path(t) -> (position, velocity,
-        acceleration)``, in equal internal steps no longer than ``dt_max``."""
+        acceleration)``, in equal internal steps no longer than ``dt_max``.
+
+        Raises
+        ------
+        ConfigError  if the path's end point is out of the line's reach.
+        ConvergenceError  if a step fails (see the class).
+        """
         state = self.state
+        self.model.check_fairlead(path(time)[0], "fairlead")
         start, span = state.time, time - state.time
         n = max(1, math.ceil(span / self.dt_max * (1 - 1e-12)))
         for k in range(1, n + 1):
