@@ -39,11 +39,10 @@ def drag_load(mesh: Mesh, geom: SegmentGeometry, wet: np.ndarray, rho: float,
     q = 0.5 * rho * mesh.diameter * mesh.length * wet
     cn, ct = q * mesh.cdn, q * mesh.cdt
     segment_force = (cn * speed_n)[:, None] * vn + (ct * np.abs(vt) * vt)[:, None] * tau
-    proj = geom.projector
     safe = np.where(speed_n > 0, speed_n, 1.0)
     outer_n = vn[:, :, None] * vn[:, None, :] / safe[:, None, None]
-    d_rel = (cn[:, None, None] * np.einsum("nij,njk->nik", speed_n[:, None, None] * np.eye(3)
-                                           + outer_n, proj)
+    # d(|V_n| V_n)/dV_r = (|V_n| I + V_n V_n^T / |V_n|) P = |V_n| P + V_n V_n^T / |V_n|
+    d_rel = (cn[:, None, None] * (speed_n[:, None, None] * geom.projector + outer_n)
              + (2.0 * ct * np.abs(vt))[:, None, None] * geom.tangent_outer)
     d_node = -0.25 * d_rel        # dV_r/dv = -I/2 for both nodes, half the force on each
     return NodalLoad(lump_segment_force(segment_force),

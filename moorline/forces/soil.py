@@ -60,6 +60,9 @@ class Embedment:
 def embedment(mesh: Mesh, soil: Soil | None, mudline: float, positions: np.ndarray) -> Embedment:
     """Embedded fraction and integrated shear strength of every segment."""
     depth = mudline - positions[:, 2]                       # s > 0 below the mudline
+    if not np.any(depth > 0.0):                             # nothing below the mudline
+        zeros = np.zeros(mesh.n_segments)
+        return Embedment(zeros, zeros, np.zeros((mesh.n_segments, 2)))
     s_a, s_b = depth[:-1], depth[1:]
     hi, lo = np.maximum(s_a, s_b), np.minimum(s_a, s_b)
     inside = lo >= 0.0

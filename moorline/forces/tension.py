@@ -17,7 +17,7 @@ def segment_tension(mesh: Mesh, geom: SegmentGeometry,
     """Tension of every segment [N]: ``EA (l - L)/L + c dl/dt / L`` while taut, else 0."""
     strain = geom.length / mesh.length - 1.0
     tension = mesh.axial_stiffness * strain
-    if velocities is not None:
+    if velocities is not None and np.any(mesh.axial_damping):
         rate = np.einsum("ij,ij->i", np.diff(velocities, axis=0), geom.tangent) / mesh.length
         tension = tension + mesh.axial_damping * rate
     return np.where(strain > 0.0, tension, 0.0)
@@ -40,7 +40,8 @@ def tension_load(mesh: Mesh, geom: SegmentGeometry, velocities: np.ndarray | Non
     load : NodalLoad
         ``force``: +T tau on the padeye-side node, -T tau on the other (Eq. 3).
         ``dfdy``: Eq. 15-17, ``K = (EA/L) tau tau^T + (T/l) (I - tau tau^T)`` per segment.
-        ``dfdv``: ``(c/L) tau tau^T`` from the axial damping, when velocities are given.
+        ``dfdv``: ``(c/L) tau tau^T`` from the axial damping, when velocities are given
+        and some segment has damping (None otherwise).
         With ``slack_tangent`` (default) a slack segment keeps its axial stiffness
         ``(EA/L) tau tau^T`` in the Jacobian: the exact tangent there is zero, which leaves
         Newton no direction to re-tension it (a Newton Jacobian need not be exact, Low &
@@ -57,7 +58,7 @@ def tension_load(mesh: Mesh, geom: SegmentGeometry, velocities: np.ndarray | Non
     k = ((stiff * mesh.axial_stiffness / mesh.length)[:, None, None] * tt
          + (tension / geom.length)[:, None, None] * geom.projector)
     load = NodalLoad(force, dfdy=BlockTridiagonal.from_segments(-k, k, k, -k))
-    if velocities is not None:
+    if velocities is not None and np.any(mesh.axial_damping):
         c = (taut * mesh.axial_damping / mesh.length)[:, None, None] * tt
         load.dfdv = BlockTridiagonal.from_segments(-c, c, c, -c)
     return tension, load
