@@ -123,14 +123,20 @@ def initial_positions(model: LineModel, mesh: Mesh, fairlead: np.ndarray) -> np.
         rise = buried - _sinking_depth(model, mesh, buried)
         first = min(max(int(np.searchsorted(arc, rise)), 1), mesh.n_segments - 1)
         riser_length = arc[first] * (1.0 + RISER_STRAIN)
-        horizontal = fairlead[:2] - anchor[:2]
-        span = float(np.linalg.norm(horizontal))
-        direction = np.append(horizontal / span if span > 1e-9 else np.array([1.0, 0.0]), 0.0)
+        direction = _plane(anchor, fairlead)[1]
         rise = min(rise, riser_length)
         top = anchor + np.sqrt(riser_length**2 - rise**2) * direction + np.array([0, 0, rise])
         riser = anchor + np.outer(arc[:first + 1] / arc[first], top - anchor)
         return np.vstack([riser[:-1], _free_line(_sub_mesh(mesh, first), top, fairlead)])
     return _free_line(mesh, anchor, fairlead)
+
+
+def _plane(anchor: np.ndarray, fairlead: np.ndarray) -> tuple[float, np.ndarray]:
+    """Horizontal span [m] and horizontal unit vector from the anchor to the fairlead (x for a
+    vertical line)."""
+    horizontal = fairlead[:2] - anchor[:2]
+    span = float(np.linalg.norm(horizontal))
+    return span, np.append(horizontal / span if span > 1e-9 else np.array([1.0, 0.0]), 0.0)
 
 
 def _sinking_depth(model: LineModel, mesh: Mesh, buried: float) -> float:
@@ -151,9 +157,7 @@ def _sub_mesh(mesh: Mesh, first: int) -> Mesh:
 def _free_line(mesh: Mesh, anchor: np.ndarray, fairlead: np.ndarray) -> np.ndarray:
     """The catenary-then-shooting guess of :func:`initial_positions` for one free span."""
     unstretched = mesh.arc_length
-    horizontal = fairlead[:2] - anchor[:2]
-    span = float(np.linalg.norm(horizontal))
-    direction = np.append(horizontal / span if span > 1e-9 else np.array([1.0, 0.0]), 0.0)
+    span, direction = _plane(anchor, fairlead)
     rise = float(fairlead[2] - anchor[2])
     chord = float(np.hypot(span, rise))
     weight = float(np.sum(mesh.weight * mesh.length) / unstretched[-1])
