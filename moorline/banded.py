@@ -46,6 +46,17 @@ class BlockTridiagonal:
         n = len(diag)
         return cls(diag, np.zeros((n - 1, 3, 3)), np.zeros((n - 1, 3, 3)))
 
+    @classmethod
+    def sum(cls, terms: list["BlockTridiagonal | None"], n_nodes: int) -> "BlockTridiagonal":
+        """The sum of ``terms``, None standing for zero."""
+        present = [t for t in terms if t is not None]
+        if not present:
+            return cls.zeros(n_nodes)
+        total = cls(present[0].diag.copy(), present[0].upper.copy(), present[0].lower.copy())
+        for term in present[1:]:
+            total += term
+        return total
+
     def __iadd__(self, other: "BlockTridiagonal") -> "BlockTridiagonal":
         self.diag += other.diag
         self.upper += other.upper

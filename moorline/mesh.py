@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -52,6 +53,16 @@ class Mesh:
         out[:-1] += half
         out[1:] += half
         return out
+
+    @cached_property
+    def damped(self) -> bool:
+        """Whether any segment has structural (axial) damping."""
+        return bool(self.axial_damping.any())
+
+    @cached_property
+    def heaviest_segment_weight(self) -> float:
+        """[N] the largest submerged weight of one segment."""
+        return float(np.max(np.abs(self.weight * self.length)))
 
     @property
     def arc_length(self) -> np.ndarray:

@@ -72,7 +72,7 @@ def static_forces(model: LineModel, mesh: Mesh, positions: np.ndarray) -> Static
 def force_scale(mesh: Mesh, tension: np.ndarray) -> float:
     """Force against which residuals are judged [N]: the largest tension, at least the
     weight of the heaviest segment (a line with no tension still has to carry itself)."""
-    return float(max(np.max(tension), np.max(np.abs(mesh.weight * mesh.length)), 1.0))
+    return max(float(tension.max()), mesh.heaviest_segment_weight, 1.0)
 
 
 def solve_static(model: LineModel, fairlead=None, *, mesh: Mesh | None = None,

@@ -97,3 +97,22 @@ def test_any_communication_step_works(case):
         res_uniform = uniform.advance(k / 10.0, target(k / 10.0))
     assert res_varied.time == res_uniform.time == 25.0
     assert res_varied.fairlead_tension == pytest.approx(res_uniform.fairlead_tension, rel=2e-3)
+
+
+def test_newton_stops_a_snapping_segment_just_past_its_length(case):
+    """A step that takes slack segments far into tension is cut where the first of them
+    reaches (1 + SNAP_OVERSHOOT) L; a step that snaps nothing is taken whole."""
+    from moorline.forces.tension import SNAP_OVERSHOOT, snap_fraction
+    from moorline.mesh import discretise
+
+    mesh = discretise(case("A"))
+    arc = mesh.arc_length
+    slack = np.stack([0.5 * arc, np.zeros_like(arc), np.zeros_like(arc)], axis=1)  # l = L/2
+    stretch = np.stack([1.5 * arc, np.zeros_like(arc), np.zeros_like(arc)], axis=1)  # to 2 L
+    lam = snap_fraction(mesh, slack, stretch)
+    lengths = np.diff((slack + lam * stretch)[:, 0])
+    assert lam == pytest.approx((0.5 + SNAP_OVERSHOOT) / 1.5)
+    assert np.max(lengths / mesh.length) == pytest.approx(1.0 + SNAP_OVERSHOOT)
+    assert snap_fraction(mesh, slack, -0.2 * stretch) == 1.0          # shortens: no snap
+    taut = 1.1 * np.stack([arc, np.zeros_like(arc), np.zeros_like(arc)], axis=1)
+    assert snap_fraction(mesh, taut, 0.5 * stretch) == 1.0            # already taut

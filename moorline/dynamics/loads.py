@@ -42,8 +42,8 @@ class DynamicForces:
 
 
 def node_mass(mesh: Mesh) -> np.ndarray:
-    """Lumped structural (dry) mass of every node [kg], shape (n_nodes,)."""
-    return mesh.lumped(mesh.dry_mass * mesh.length)
+    """Lumped structural (dry) mass matrix of every node [kg], shape (n_nodes, 3, 3)."""
+    return mesh.lumped(mesh.dry_mass * mesh.length)[:, None, None] * np.eye(3)
 
 
 def dynamic_forces(model: LineModel, mesh: Mesh, structural_mass: np.ndarray,
@@ -82,13 +82,7 @@ def dynamic_forces(model: LineModel, mesh: Mesh, structural_mass: np.ndarray,
         loads["seabed"] = seabed_load(mesh, model.seabed, env.mudline, positions, velocities)
         by_effect["seabed"] = loads["seabed"].force
     total = sum(by_effect.values())
-    dfdy = BlockTridiagonal.zeros(mesh.n_nodes)
-    dfdv = BlockTridiagonal.zeros(mesh.n_nodes)
-    for load in loads.values():
-        if load.dfdy is not None:
-            dfdy += load.dfdy
-        if load.dfdv is not None:
-            dfdv += load.dfdv
-    mass = added_mass(mesh, geom, wet, env.water_density)
-    mass += structural_mass[:, None, None] * np.eye(3)
+    dfdy = BlockTridiagonal.sum([load.dfdy for load in loads.values()], mesh.n_nodes)
+    dfdv = BlockTridiagonal.sum([load.dfdv for load in loads.values()], mesh.n_nodes)
+    mass = added_mass(mesh, geom, wet, env.water_density) + structural_mass
     return DynamicForces(total, dfdy, dfdv, mass, tension, soil_force, emb, by_effect)

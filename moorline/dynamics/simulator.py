@@ -14,6 +14,7 @@ import numpy as np
 
 from ..banded import banded_solver
 from ..errors import ConfigError, ConvergenceError
+from ..forces.tension import snap_fraction
 from ..mesh import Mesh, discretise
 from ..model import LineModel
 from ..results import LineResult, line_result
@@ -257,8 +258,9 @@ class LineSimulator:
                 step = banded_solver(jac)(-residual)
             except (np.linalg.LinAlgError, ValueError):
                 break
-            y1 = y1.copy()
-            y1[1:-1] += step
+            full = np.zeros_like(y1)
+            full[1:-1] = step
+            y1 = y1 + snap_fraction(self.mesh, y1, full) * full
         raise ConvergenceError(f"Newton did not converge at t = {t1:.6g} s",
                                iterations=iteration, residual=res_max, time=t1)
 

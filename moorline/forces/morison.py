@@ -72,6 +72,8 @@ def froude_krylov_load(mesh: Mesh, geom: SegmentGeometry, wet: np.ndarray, rho: 
     Zero in a steady current; kept so that a wave kinematics model only has to supply
     ``fluid_acceleration`` (n_seg, 3) at the segment midpoints.
     """
+    if not fluid_acceleration.any():
+        return np.zeros((mesh.n_nodes, 3))
     vol = rho * np.pi * mesh.diameter**2 / 4.0 * mesh.length * wet
     at = np.einsum("ij,ij->i", fluid_acceleration, geom.tangent)[:, None] * geom.tangent
     an = fluid_acceleration - at
