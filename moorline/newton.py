@@ -8,9 +8,10 @@ axial springs of a mooring line, which make the raw force residual a poor guide:
 of a short chain segment by a few centimetres changes its tension by meganewtons.
 
 The dynamic solver takes plain Newton steps: there the mass term keeps the iteration in its
-basin, and the damping measured slower (linear) convergence through snap events. It only
-stops a step where a slack segment snaps taut (:func:`moorline.forces.tension.snap_fraction`);
-a step that still fails is retried with substeps.
+basin, and the damping measured slower (linear) convergence through snap events. Each
+correction is solved with the segments that go slack or taut in their new state
+(:meth:`moorline.dynamics.LineSimulator._correction`); a step that still fails is retried
+with substeps.
 """
 from __future__ import annotations
 

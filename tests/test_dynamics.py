@@ -99,20 +99,35 @@ def test_any_communication_step_works(case):
     assert res_varied.fairlead_tension == pytest.approx(res_uniform.fairlead_tension, rel=2e-3)
 
 
-def test_newton_stops_a_snapping_segment_just_past_its_length(case):
-    """A step that takes slack segments far into tension is cut where the first of them
-    reaches (1 + SNAP_OVERSHOOT) L; a step that snaps nothing is taken whole."""
-    from moorline.forces.tension import SNAP_OVERSHOOT, snap_fraction
+
+def test_tension_model_of_a_segment_changing_state(case):
+    """The linear tension model with one segment switched: a slack segment modelled taut
+    predicts the exact force once a move along it has made it taut (the law is linear in
+    its length), and a taut segment modelled slack exerts nothing."""
+    from moorline.forces import SegmentGeometry
+    from moorline.forces.tension import tension_load, tension_model_change
     from moorline.mesh import discretise
 
     mesh = discretise(case("A"))
     arc = mesh.arc_length
-    slack = np.stack([0.5 * arc, np.zeros_like(arc), np.zeros_like(arc)], axis=1)  # l = L/2
-    stretch = np.stack([1.5 * arc, np.zeros_like(arc), np.zeros_like(arc)], axis=1)  # to 2 L
-    lam = snap_fraction(mesh, slack, stretch)
-    lengths = np.diff((slack + lam * stretch)[:, 0])
-    assert lam == pytest.approx((0.5 + SNAP_OVERSHOOT) / 1.5)
-    assert np.max(lengths / mesh.length) == pytest.approx(1.0 + SNAP_OVERSHOOT)
-    assert snap_fraction(mesh, slack, -0.2 * stretch) == 1.0          # shortens: no snap
-    taut = 1.1 * np.stack([arc, np.zeros_like(arc), np.zeros_like(arc)], axis=1)
-    assert snap_fraction(mesh, taut, 0.5 * stretch) == 1.0            # already taut
+    j = 12
+    stretch = np.where(np.arange(mesh.n_segments) == j, 1.0 - 1e-4, 1.0 + 1e-3)
+    x = np.concatenate([[0.0], np.cumsum(mesh.length * stretch)])
+    y = np.stack([x, np.zeros_like(arc), np.zeros_like(arc)], axis=1)   # segment j slack
+    geom = SegmentGeometry.of(y)
+    tension, load = tension_load(mesh, geom, slack_tangent=False)
+    modelled = np.ones(mesh.n_segments, bool)
+    force, dfdy = tension_model_change(mesh, geom, tension, modelled)
+    move = np.zeros_like(y)
+    move[j + 1:, 0] = 3e-4 * mesh.length[j]                  # segment j to strain 2e-4
+    jac = load.dfdy.dense() + dfdy.dense()
+    predicted = load.force + force + (jac @ move.ravel()).reshape(y.shape)
+    exact = tension_load(mesh, SegmentGeometry.of(y + move))[1].force
+    assert np.max(np.abs(predicted - exact)) <= 1e-9 * np.max(np.abs(exact))
+    modelled = geom.length > mesh.length                      # each in its own state ...
+    modelled[j + 1] = False                                   # ... but a taut one slack
+    force, _ = tension_model_change(mesh, geom, tension, modelled)
+    alone = np.zeros_like(y)
+    alone[j + 1] = tension[j + 1] * geom.tangent[j + 1]
+    alone[j + 2] = -alone[j + 1]
+    assert np.allclose(force, -alone)

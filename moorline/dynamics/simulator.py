@@ -12,9 +12,10 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from ..banded import banded_solver
+from ..banded import BlockTridiagonal, banded_solver
 from ..errors import ConfigError, ConvergenceError
-from ..forces.tension import snap_fraction
+from ..forces import SegmentGeometry
+from ..forces.tension import tension_model_change
 from ..mesh import Mesh, discretise
 from ..model import LineModel
 from ..results import LineResult, line_result
@@ -28,6 +29,8 @@ DEFAULT_DT_MAX = 0.1
 #: Default scheme and its high-frequency spectral radius (see :class:`LineSimulator`).
 DEFAULT_SCHEME = "generalized-alpha"
 DEFAULT_RHO_INF = 0.0
+#: Most re-solves of a Newton correction for segments that change state (see _correction).
+STATE_PASSES = 4
 
 
 @dataclass
@@ -255,14 +258,46 @@ class LineSimulator:
             jac += forces.dfdv.scaled(weight_f * c_v)
             jac.diag -= (weight_m * c_a) * forces.mass
             try:
-                step = banded_solver(jac)(-residual)
+                step = self._correction(jac, residual, forces.tension, y_g, weight_f)
             except (np.linalg.LinAlgError, ValueError):
                 break
-            full = np.zeros_like(y1)
-            full[1:-1] = step
-            y1 = y1 + snap_fraction(self.mesh, y1, full) * full
+            y1 = y1.copy()
+            y1[1:-1] += step
         raise ConvergenceError(f"Newton did not converge at t = {t1:.6g} s",
                                iterations=iteration, residual=res_max, time=t1)
+
+    def _correction(self, jac: BlockTridiagonal, residual: np.ndarray, tension: np.ndarray,
+                    y_g: np.ndarray, weight: float) -> np.ndarray:
+        """Newton correction of the interior nodes, solved with every segment's tension
+        modelled in the state, taut or slack, that it has after the correction.
+
+        Plain Newton models a slack segment with no stiffness, so through a snap a full step
+        carries it far into tension (meganewtons on a 2 m chain segment) and the next one
+        back: the iteration cycles. Here the correction is solved again with the segments
+        that change state modelled in their new one (:func:`tension_model_change`), up to
+        ``STATE_PASSES`` times, until the states it predicts are those it assumed (an
+        active-set iteration). Measured on Case A at 6 m / 10 s: 2427 force evaluations and
+        36 retried steps without it, 1564 and none with it.
+        """
+        correction = banded_solver(jac)(-residual)
+        chord = np.diff(y_g, axis=0)
+        rest = self.mesh.length**2
+        assumed = np.einsum("ij,ij->i", chord, chord) > rest
+        geom = None
+        for _ in range(STATE_PASSES):
+            delta = chord.copy()
+            delta[:-1] += weight * correction
+            delta[1:] -= weight * correction
+            after = np.einsum("ij,ij->i", delta, delta) > rest
+            if np.array_equal(after, assumed):
+                break
+            assumed = after
+            if geom is None:
+                geom = SegmentGeometry.of(y_g)
+            force, dfdy = tension_model_change(self.mesh, geom, tension, assumed)
+            switched = BlockTridiagonal.sum([jac, dfdy.scaled(weight)], len(y_g))
+            correction = banded_solver(switched)(-(residual + force[1:-1]))
+        return correction
 
     def _result_of(self, state: SimulatorState, forces: DynamicForces, accel: np.ndarray,
                    iterations: int, residual: float) -> LineResult:

@@ -64,30 +64,35 @@ def tension_load(mesh: Mesh, geom: SegmentGeometry, velocities: np.ndarray | Non
     return tension, load
 
 
-#: Strain past its unstretched length to which one Newton step may take a slack segment.
-SNAP_OVERSHOOT = 1e-3
 
+def tension_model_change(mesh: Mesh, geom: SegmentGeometry, tension: np.ndarray,
+                         modelled_taut: np.ndarray) -> tuple[np.ndarray, BlockTridiagonal]:
+    """Change of the linear model of the tension forces at the current positions (nodal
+    force and dF/dy) when the segments flagged ``modelled_taut`` are modelled taut and the
+    others slack, instead of each in the state it is in.
 
-def snap_fraction(mesh: Mesh, positions: np.ndarray, step: np.ndarray) -> float:
-    """The fraction of a Newton ``step`` (n_nodes, 3) to take so that no segment slack at
-    ``positions`` ends more than ``SNAP_OVERSHOOT`` of strain past its unstretched length.
+    A segment modelled taut while slack follows the elastic law continued below its length,
+    ``T = EA (l - L)/L`` (a compression), with the axial stiffness ``(EA/L) tau tau^T`` (its
+    negative geometric stiffness left out: a Newton Jacobian need not be exact); a segment
+    modelled slack while taut loses its force and its whole stiffness (Eq. 15-17). Newton
+    iterations of the dynamics use it to take each correction with every segment in the
+    state it ends in (see :class:`moorline.dynamics.LineSimulator`).
 
-    A slack segment has no axial stiffness in the exact Jacobian, so a full step can carry
-    it far into tension (meganewtons for a 2 m chain segment) and the next step back: Newton
-    cycles through a snap. Stopped just past its length, the segment enters the next
-    iteration taut, with its stiffness in the Jacobian. Returns 1 when no segment snaps.
+    Returns
+    -------
+    force : ndarray (n_nodes, 3)  [N]
+    dfdy : BlockTridiagonal  [N/m]
     """
-    delta = np.diff(positions, axis=0)
-    change = np.diff(step, axis=0)
-    target = mesh.length * (1.0 + SNAP_OVERSHOOT)
-    before = np.einsum("ij,ij->i", delta, delta)
-    after = np.einsum("ij,ij->i", delta + change, delta + change)
-    snaps = (before < mesh.length**2) & (after > target**2)
-    if not snaps.any():
-        return 1.0
-    # |delta + lam change| = target: the root in (0, 1) of a quadratic in lam
-    a = np.einsum("ij,ij->i", change[snaps], change[snaps])
-    b = np.einsum("ij,ij->i", delta[snaps], change[snaps])
-    c = before[snaps] - target[snaps] ** 2                     # < 0
-    lam = (-b + np.sqrt(b * b - a * c)) / a
-    return float(np.min(lam))
+    taut = geom.length > mesh.length
+    on = modelled_taut & ~taut
+    off = taut & ~modelled_taut
+    axial = mesh.axial_stiffness / mesh.length
+    change = (np.where(on, axial * (geom.length - mesh.length), 0.0)
+              - np.where(off, tension, 0.0))
+    pulling = change[:, None] * geom.tangent
+    force = np.zeros((mesh.n_nodes, 3))
+    force[:-1] += pulling
+    force[1:] -= pulling
+    k = (np.where(on, axial, 0.0) - np.where(off, axial, 0.0))[:, None, None] * geom.tangent_outer
+    k -= np.where(off, tension / geom.length, 0.0)[:, None, None] * geom.projector
+    return force, BlockTridiagonal.from_segments(-k, k, k, -k)
