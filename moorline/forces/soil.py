@@ -65,23 +65,20 @@ def embedment(mesh: Mesh, soil: Soil | None, mudline: float, positions: np.ndarr
         return Embedment(zeros, zeros, np.zeros((mesh.n_segments, 2)))
     s_a, s_b = depth[:-1], depth[1:]
     hi, lo = np.maximum(s_a, s_b), np.minimum(s_a, s_b)
-    inside = lo >= 0.0
-    crossing = (hi > 0.0) & ~inside
-    span = np.where(crossing, hi - lo, 1.0)
-    fraction = np.where(inside, 1.0, np.where(crossing, hi / span, 0.0))
+    crossing = (hi > 0.0) & (lo < 0.0)
+    # 1/span on the crossing segments, 0 elsewhere, where the fraction is a constant 0 or 1
+    inv_span = np.divide(1.0, hi - lo, out=np.zeros_like(hi), where=crossing)
+    fraction = np.where(crossing, hi * inv_span, (lo >= 0.0).astype(float))
     if soil is None:
         zeros = np.zeros(mesh.n_segments)
         return Embedment(fraction, zeros, np.zeros((mesh.n_segments, 2)))
-    su0, k, L = soil.su0, soil.su_gradient, mesh.length
-    mean_su_crossing = su0 + 0.5 * k * hi
-    strength = np.where(inside, L * (su0 + 0.5 * k * (s_a + s_b)),
-                        np.where(crossing, L * fraction * mean_su_crossing, 0.0))
+    k, L = soil.su_gradient, mesh.length
+    hi_in, lo_in = np.maximum(hi, 0.0), np.maximum(lo, 0.0)
+    mean_su = soil.su0 + 0.5 * k * (hi_in + lo_in)     # over the embedded part
+    strength = L * fraction * mean_su
     # derivatives with respect to the depths of the deeper and shallower node
-    d_hi = np.where(inside, 0.5 * k * L,
-                    np.where(crossing, L * (-lo / span**2 * mean_su_crossing
-                                            + fraction * 0.5 * k), 0.0))
-    d_lo = np.where(inside, 0.5 * k * L,
-                    np.where(crossing, L * hi / span**2 * mean_su_crossing, 0.0))
+    d_hi = L * (-lo * inv_span**2 * mean_su + fraction * 0.5 * k * (hi > 0.0))
+    d_lo = L * (hi * inv_span**2 * mean_su + fraction * 0.5 * k * (lo > 0.0))
     a_deeper = s_a >= s_b
     d_sa = np.where(a_deeper, d_hi, d_lo)
     d_sb = np.where(a_deeper, d_lo, d_hi)
