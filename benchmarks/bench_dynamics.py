@@ -1,11 +1,15 @@
 """Dynamic solver speed: real-time factor of the paper's wave-frequency surge (6 m / 10 s)
-for Cases A and D at the default dt_max, and the wall time per step against the number of
-segments (ratios within this one run).
+for Cases A and D at the default dt_max, and the wall time per step and per force
+evaluation (one Newton iteration: loads, Jacobian, banded LU) against the number of
+segments (ratios within this one run). Every figure is the best of ``REPEATS`` runs:
+timings on a shared machine only ever come out slower than the code is, so the fastest is
+the least disturbed.
 
 Run: python benchmarks/bench_dynamics.py
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import replace
 
@@ -15,6 +19,8 @@ from moorline.dynamics import LineSimulator
 from moorline.dynamics.simulator import DEFAULT_DT_MAX
 from moorline.io.config import load_config
 from moorline.prescribed import Surge, run_surge
+
+REPEATS = 3
 
 
 def refined(model, factor: int):
@@ -29,28 +35,38 @@ def main() -> None:
     surge = Surge(6.0, 10.0)
     print(f"6 m / 10 s surge, 4 periods, output every {DEFAULT_DT_MAX} s = dt_max (default)")
     for letter in "AD":
-        sim = LineSimulator(load_config(f"xiong2016-{letter}"))
-        sim.initialise()
-        series = run_surge(sim, surge, 4, DEFAULT_DT_MAX)
+        rtf = 0.0
+        for _ in range(REPEATS):
+            sim = LineSimulator(load_config(f"xiong2016-{letter}"))
+            sim.initialise()
+            series = run_surge(sim, surge, 4, DEFAULT_DT_MAX)
+            rtf = max(rtf, series.real_time_factor)
         peak = series.last_period_stats(10.0)["fairlead_tension"]["max"]
-        print(f"  Case {letter}: real-time factor {series.real_time_factor:6.1f}, "
+        print(f"  Case {letter}: real-time factor {rtf:6.1f}, "
+              f"{sim.stats.evaluations / sim.stats.steps:.1f} force evaluations/step, "
               f"peak fairlead tension {peak / 1e3:.1f} kN")
-    print("\nWall time per step, Case D, 1 period (first period of the ramp):")
+    print("\nWall time per step, Case D, the first 40 steps of the ramp:")
     base = None
     for factor in (1, 4, 16, 64):
         model = refined(load_config("xiong2016-D"), factor)
-        sim = LineSimulator(model)
-        sim.initialise()
         steps = 40
-        t0 = time.perf_counter()
-        series = run_surge(sim, Surge(6.0, 10.0), steps * DEFAULT_DT_MAX / 10.0, DEFAULT_DT_MAX)
-        per_step = (time.perf_counter() - t0) / steps
+        per_step = per_evaluation = math.inf
+        for _ in range(REPEATS):
+            sim = LineSimulator(model)
+            sim.initialise()
+            t0 = time.perf_counter()
+            series = run_surge(sim, Surge(6.0, 10.0), steps * DEFAULT_DT_MAX / 10.0,
+                               DEFAULT_DT_MAX)
+            wall = time.perf_counter() - t0
+            per_step = min(per_step, wall / steps)
+            per_evaluation = min(per_evaluation, wall / sim.stats.evaluations)
         n = sim.mesh.n_segments
-        base = base or per_step / n
-        print(f"  {n:5d} segments: {per_step * 1e3:7.2f} ms/step, per segment "
-              f"x{per_step / n / base:.2f} of the 36-segment line"
+        base = base or per_evaluation / n
+        print(f"  {n:5d} segments: {per_step * 1e3:6.2f} ms/step, "
+              f"{sim.stats.evaluations / steps:4.1f} force evaluations/step, "
+              f"{per_evaluation * 1e3:6.3f} ms each, per segment x{per_evaluation / n / base:.2f} "
+              f"of the 36-segment line"
               + ("" if series.failure is None else f"  (failed: {series.failure})"))
-
 
 if __name__ == "__main__":
     main()

@@ -131,3 +131,19 @@ def test_tension_model_of_a_segment_changing_state(case):
     alone[j + 1] = tension[j + 1] * geom.tangent[j + 1]
     alone[j + 2] = -alone[j + 1]
     assert np.allclose(force, -alone)
+
+
+def test_solver_stats_count_the_work(case):
+    """``stats`` counts internal steps, force evaluations and LU factorisations since
+    initialise(): 2 s in calls of 0.25 s with dt_max 0.1 s are 3 internal steps a call."""
+    sim = LineSimulator(case("D"), dt_max=0.1)
+    sim.initialise()
+    for k in range(1, 9):
+        sim.advance(0.25 * k, [200.0 + 0.5 * np.sin(0.5 * k), 0.0, 0.0])
+    stats = sim.stats
+    assert stats.steps == 24 and stats.retried_steps == 0
+    # every step: one evaluation per iteration plus the converged one, one LU per iteration
+    assert stats.evaluations >= stats.steps + 1
+    assert stats.evaluations - stats.steps <= stats.factorisations
+    sim.initialise()
+    assert sim.stats.steps == sim.stats.evaluations == 0

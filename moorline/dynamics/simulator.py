@@ -68,6 +68,25 @@ class SimulatorState:
         return cls(**values)
 
 
+@dataclass
+class SolverStats:
+    """Work done since :meth:`LineSimulator.initialise` (as SciPy's ``nfev`` and ``nlu``).
+
+    Attributes
+    ----------
+    steps : accepted internal time steps.
+    evaluations : force evaluations (one per Newton iteration and one more per step tried,
+        and with ``alpha_f`` > 0 one to report the loads at the end of the step).
+    factorisations : banded LU factorisations of the Newton matrix.
+    retried_steps : steps that failed and were retried with substeps.
+    """
+
+    steps: int = 0
+    evaluations: int = 0
+    factorisations: int = 0
+    retried_steps: int = 0
+
+
 class LineSimulator:
     """Time-domain simulation of one line with a prescribed fairlead motion.
 
@@ -92,6 +111,11 @@ class LineSimulator:
     max_iterations : int  Newton iterations per step before the step is retried.
     max_halvings : int  times a failed step is retried with half the step.
     mesh : Mesh, optional  defaults to ``discretise(model)``.
+
+    Attributes
+    ----------
+    stats : SolverStats  the work done since the last :meth:`initialise` (not part of the
+        state: :meth:`set_state` leaves it counting).
     """
 
     def __init__(self, model: LineModel, *, dt_max: float = DEFAULT_DT_MAX,
@@ -112,6 +136,7 @@ class LineSimulator:
         self._state: SimulatorState | None = None
         self._result: LineResult | None = None
         self._fairlead_velocity = np.zeros(3)
+        self.stats = SolverStats()
 
     # ---------------------------------------------------------------- public API
     def initialise(self, fairlead=None, *, time: float = 0.0) -> LineResult:
@@ -123,6 +148,7 @@ class LineSimulator:
         self._state = SimulatorState(float(time), static.positions.copy(), zeros, zeros.copy(),
                                      soil.copy())
         self._fairlead_velocity = np.zeros(3)
+        self.stats = SolverStats()
         self._result = replace(static, time=float(time), velocities=zeros.copy())
         return self._result
 
@@ -212,6 +238,8 @@ class LineSimulator:
                 return trial, result
             except ConvergenceError as exc:
                 error = exc
+                if halving == 0:
+                    self.stats.retried_steps += 1
         raise ConvergenceError(
             f"dynamic step to t = {t_next:.6g} s did not converge with {2 ** self.max_halvings} "
             f"substeps: largest residual {error.residual:.4g} N after {error.iterations} "
@@ -242,6 +270,7 @@ class LineSimulator:
             mid_disp = 0.5 * (y_g[:-1] + y_g[1:]) - mid0
             forces = dynamic_forces(self.model, self.mesh, self._mass, y_g, v_g, state.soil,
                                     mid_disp)
+            self.stats.evaluations += 1
             inertia = np.einsum("nij,nj->ni", forces.mass, a_g)
             residual = (forces.total - inertia)[1:-1]
             res_max = float(np.max(np.abs(residual))) if len(residual) else 0.0
@@ -249,8 +278,10 @@ class LineSimulator:
                 if sc.alpha_f:                    # report the loads at t1, not the alpha point
                     forces = dynamic_forces(self.model, self.mesh, self._mass, y1, v1,
                                             state.soil, 0.5 * (y1[:-1] + y1[1:]) - mid0)
+                    self.stats.evaluations += 1
                 soil = forces.soil if forces.soil is not None else state.soil
                 new = SimulatorState(t1, y1, v1, a1, soil.copy())
+                self.stats.steps += 1
                 return new, self._result_of(new, forces, a1, iteration, res_max)
             if iteration == self.max_iterations or not np.isfinite(res_max):
                 break
@@ -280,6 +311,7 @@ class LineSimulator:
         36 retried steps without it, 1564 and none with it.
         """
         correction = banded_solver(jac)(-residual)
+        self.stats.factorisations += 1
         chord = np.diff(y_g, axis=0)
         rest = self.mesh.length**2
         assumed = np.einsum("ij,ij->i", chord, chord) > rest
@@ -297,6 +329,7 @@ class LineSimulator:
             force, dfdy = tension_model_change(self.mesh, geom, tension, assumed)
             switched = BlockTridiagonal.sum([jac, dfdy.scaled(weight)], len(y_g))
             correction = banded_solver(switched)(-(residual + force[1:-1]))
+            self.stats.factorisations += 1
         return correction
 
     def _result_of(self, state: SimulatorState, forces: DynamicForces, accel: np.ndarray,
