@@ -147,3 +147,70 @@ def test_solver_stats_count_the_work(case):
     assert stats.evaluations - stats.steps <= stats.factorisations
     sim.initialise()
     assert sim.stats.steps == sim.stats.evaluations == 0
+
+
+def rotated_about_z(model, angle):
+    """The same line turned by ``angle`` [rad] about the vertical through the origin."""
+    from dataclasses import replace
+
+    c, s = np.cos(angle), np.sin(angle)
+    turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    sections = [replace(sec, dry_mass=None) for sec in model.sections]
+    return replace(model, sections=sections, anchor=turn @ model.anchor,
+                   fairlead=turn @ model.fairlead), turn
+
+
+@pytest.mark.parametrize("letter", "AD")
+def test_dynamics_do_not_depend_on_the_heading(case, letter):
+    """A line turned 35 degrees about the vertical and surged along its own heading gives the
+    same tensions and TDP distance as the paper's x-z plane line: soil (friction, 3D bearing
+    direction, sliders), drag, added mass and seabed are written in 3D. Tolerance 1e-5: each
+    run converges its residual to 1e-6 of the largest tension (the solver's tolerance), so
+    the two agree to about that, and 40 steps may add up; an x-z plane assumption anywhere
+    would be off by percents (cos 35 deg = 0.82)."""
+    model = case(letter)
+    turned, turn = rotated_about_z(model, np.radians(35.0))
+    runs = []
+    for line, heading in ((model, np.eye(3)), (turned, turn)):
+        sim = LineSimulator(line, dt_max=0.1)
+        sim.initialise()
+        rows = []
+        for k in range(1, 41):                    # 4 s of the 6 m / 10 s surge, ramped
+            t = 0.1 * k
+            offset = 6.0 * smooth_ramp(t, 10.0) * np.sin(2 * np.pi * t / 10.0)
+            res = sim.advance(t, heading @ np.array([200.0 + offset, 0.0, 0.0]))
+            rows.append([res.fairlead_tension, res.anchor_tension,
+                         np.hypot(*res.tdp_position[:2]), res.tdp_position[2]])
+        runs.append(np.array(rows))
+    np.testing.assert_allclose(runs[1], runs[0], rtol=1e-5, atol=1e-6)
+
+
+def test_line_in_a_side_current_settles_where_reactions_balance_drag(case):
+    """Case D, still fairlead, a uniform 0.5 m/s current along +y: the line settles (nodes
+    slower than 1 mm/s) pushed toward +y, and the y reactions of fairlead and anchor
+    balance the drag of Eq. 5 on the resting line, computed here from its final shape, to
+    0.5% (what is left of the transients)."""
+    from moorline.model import Current
+
+    model = case("D")
+    model.environment.current = Current(z=np.array([-310.0, 0.0]),
+                                        velocity=np.array([[0.0, 0.5, 0.0], [0.0, 0.5, 0.0]]))
+    sim = LineSimulator(model, dt_max=0.5)
+    sim.initialise()
+    for k in range(1, 1201):
+        res = sim.advance(0.5 * k, model.fairlead)
+    assert np.max(np.abs(res.velocities)) < 1e-3
+    y = res.positions
+    assert np.all(y[1:-1, 1] > 0.0)
+    mesh = sim.mesh
+    delta = np.diff(y, axis=0)
+    tau = delta / np.linalg.norm(delta, axis=1)[:, None]
+    u = np.array([0.0, 0.5, 0.0])
+    ut = (tau @ u)[:, None] * tau
+    un = u - ut
+    q = 0.5 * model.environment.water_density * mesh.diameter * mesh.length
+    drag = (q * mesh.cdn)[:, None] * np.linalg.norm(un, axis=1)[:, None] * un \
+        + (q * mesh.cdt)[:, None] * np.abs(tau @ u)[:, None] * ut
+    total_drag_y = np.sum(drag[:, 1])
+    reactions_y = res.fairlead_force[1] + res.anchor_force[1]
+    assert reactions_y == pytest.approx(total_drag_y, rel=5e-3)    # the line's pull on them

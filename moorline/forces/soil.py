@@ -58,9 +58,14 @@ class Embedment:
 
 
 def embedment(mesh: Mesh, soil: Soil | None, mudline: float, positions: np.ndarray) -> Embedment:
-    """Embedded fraction and integrated shear strength of every segment."""
+    """Embedded fraction and integrated shear strength of every segment.
+
+    Without soil nothing is embedded: a line on a rigid seabed (:mod:`moorline.forces.seabed`)
+    sinks into it only by the contact's penalty deflection and stays in the water, with its
+    Morison loads.
+    """
     depth = mudline - positions[:, 2]                       # s > 0 below the mudline
-    if not np.any(depth > 0.0):                             # nothing below the mudline
+    if soil is None or not np.any(depth > 0.0):             # nothing in soil
         zeros = np.zeros(mesh.n_segments)
         return Embedment(zeros, zeros, np.zeros((mesh.n_segments, 2)))
     s_a, s_b = depth[:-1], depth[1:]
@@ -69,9 +74,6 @@ def embedment(mesh: Mesh, soil: Soil | None, mudline: float, positions: np.ndarr
     # 1/span on the crossing segments, 0 elsewhere, where the fraction is a constant 0 or 1
     inv_span = np.divide(1.0, hi - lo, out=np.zeros_like(hi), where=crossing)
     fraction = np.where(crossing, hi * inv_span, (lo >= 0.0).astype(float))
-    if soil is None:
-        zeros = np.zeros(mesh.n_segments)
-        return Embedment(fraction, zeros, np.zeros((mesh.n_segments, 2)))
     k, L = soil.su_gradient, mesh.length
     hi_in, lo_in = np.maximum(hi, 0.0), np.maximum(lo, 0.0)
     mean_su = soil.su0 + 0.5 * k * (hi_in + lo_in)     # over the embedded part
