@@ -11,24 +11,14 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import replace
-
-import numpy as np
 
 from moorline.dynamics import LineSimulator
 from moorline.dynamics.simulator import DEFAULT_DT_MAX
 from moorline.io.config import load_config
+from moorline.mesh import refined
 from moorline.prescribed import Surge, run_surge
 
 REPEATS = 3
-
-
-def refined(model, factor: int):
-    """The same line with every segment length divided by ``factor``."""
-    sections = [replace(s, segment_length=s.segment_length / factor, dry_mass=None)
-                for s in model.sections]
-    mesh = replace(model.mesh, fine_segment_length=model.mesh.fine_segment_length / factor)
-    return replace(model, sections=sections, mesh=mesh)
 
 
 def main() -> None:

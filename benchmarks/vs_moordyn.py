@@ -8,7 +8,12 @@ converged peak is the finest run's. The table gives, for each run, the wall-cloc
 peak and mean fairlead tension over the last period. MoorDyn's "default" is its own dtM
 when the deck gives none (CFL 0.5), run on a copy of the deck without its dtM row.
 
-Run: python benchmarks/vs_moordyn.py [DECK] [--amplitude 6 --period 10 ...]
+With ``--refine K`` both tools run the deck with every segment K times shorter, rewritten
+by moorline's writer with the deck's OPTIONS; the axial damping keeps the deck's damping
+ratio (MoorDyn's negative BA, ``c = zeta L sqrt(EA m)`` per segment), as MoorDyn itself
+does when NumSegs is raised.
+
+Run: python benchmarks/vs_moordyn.py [DECK] [--amplitude 6 --period 10 --refine 4 ...]
 (needs ``pip install moordyn``; default deck: tests/data/xiong2016-D-zeta05.dat)
 """
 from __future__ import annotations
@@ -16,12 +21,14 @@ from __future__ import annotations
 import argparse
 import re
 import shutil
+from dataclasses import replace
 import tempfile
 from pathlib import Path
 
 from moorline.crosscheck import SurgeRun, moordyn_surge, moorline_surge
 from moorline.dynamics.simulator import DEFAULT_DT_MAX
-from moorline.io.moordyn import MoorDynDeck, read_moordyn_deck
+from moorline.io.moordyn import MoorDynDeck, read_moordyn_deck, write_moordyn
+from moorline.mesh import discretise, refined
 from moorline.prescribed import Surge
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -45,6 +52,30 @@ def without_dtm(path: Path, folder: Path) -> Path:
     return copy
 
 
+def deck_options(path: Path) -> dict[str, str]:
+    """The OPTIONS rows ``value name`` of a deck, by name."""
+    section, options = "", {}
+    for line in path.read_text(encoding="utf-8").splitlines():
+        if line.lstrip().startswith("---"):
+            section = line.upper()
+        elif "OPTIONS" in section and len(line.split()) >= 2:
+            value, name = line.split()[:2]
+            options[name] = value
+    return options
+
+
+def refined_deck(path: Path, factor: int, folder: Path) -> Path:
+    """``path`` with every segment ``factor`` times shorter, at the same damping ratio."""
+    model = refined(read_moordyn_deck(path).model, factor)
+    model = replace(model, sections=[replace(s, dry_mass=None,
+                                             axial_damping=s.axial_damping / factor)
+                                     for s in model.sections])
+    options = {k: v for k, v in deck_options(path).items() if k.lower() != "dtm"}
+    out = folder / f"{path.stem}-x{factor}.dat"
+    write_moordyn(model, out, options=options)
+    return out
+
+
 def row(label: str, run: SurgeRun | None, period: float, reference: float | None) -> str:
     if run is None:
         return f"{label:<34}{'failed (NaN)':>12}"
@@ -65,11 +96,15 @@ def main() -> None:
     parser.add_argument("--dt-max", type=float, default=DEFAULT_DT_MAX,
                         help="moorline dt_max [s] (default: the solver's)")
     parser.add_argument("--finest", type=float, default=1.25e-4, help="finest dtM [s]")
+    parser.add_argument("--refine", type=int, default=1,
+                        help="divide every segment length by this (default 1: the deck)")
     args = parser.parse_args()
 
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         path = Path(shutil.copy(args.deck, folder))
+        if args.refine > 1:
+            path = refined_deck(path, args.refine, folder)
         deck = read_moordyn_deck(path)
         motion = Surge(args.amplitude, args.period)
         dtms = [0.004]
@@ -85,7 +120,7 @@ def main() -> None:
     converged = runs[dtms[-1]].last_period(args.period)[0]
     coarsest = next(dtm for dtm in dtms if runs[dtm] is not None
                     and abs(runs[dtm].last_period(args.period)[0] / converged - 1) <= 0.005)
-    print(f"{args.deck.name}: surge a = {args.amplitude:g} m, T = {args.period:g} s, "
+    print(f"{args.deck.name} x{args.refine} ({discretise(deck.model).n_segments} segments): surge a = {args.amplitude:g} m, T = {args.period:g} s, "
           f"{args.periods} periods, coupling step {args.dt:g} s")
     print(f"{'run':<34}{'wall':>12}{'RTF':>10}{'peak kN':>12}{'mean kN':>12}{'vs conv.':>9}")
     for dtm in dtms:

@@ -2,11 +2,12 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
 
+from .errors import ConfigError
 from .model import LineModel
 
 
@@ -96,3 +97,14 @@ def discretise(model: LineModel) -> Mesh:
         start = stop
     cols = np.array(rows, dtype=float).T
     return Mesh(*cols[:-1], section=cols[-1].astype(int))
+
+
+def refined(model: LineModel, factor: float) -> LineModel:
+    """The same line with every segment length, fine zone included, divided by ``factor``
+    (for convergence studies: ``factor`` 2 halves them)."""
+    if not (isinstance(factor, (int, float)) and math.isfinite(factor) and factor > 0):
+        raise ConfigError("factor", factor, "must be a positive number")
+    sections = [replace(s, segment_length=s.segment_length / factor, dry_mass=None)
+                for s in model.sections]
+    mesh = replace(model.mesh, fine_segment_length=model.mesh.fine_segment_length / factor)
+    return replace(model, sections=sections, mesh=mesh)

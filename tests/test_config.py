@@ -205,3 +205,16 @@ def test_moordyn_files_go_to_read_moordyn(suffix, tmp_path, monkeypatch):
     fake.read_moordyn = lambda source: ("read", source)
     monkeypatch.setitem(sys.modules, "moorline.io.moordyn", fake)
     assert load_config(path) == ("read", path)
+
+
+def test_refined_divides_every_segment_length():
+    """``refined(model, 2)`` halves every segment, the fine zone's too, and keeps the line."""
+    from moorline.mesh import discretise, refined
+
+    model = load_config("xiong2016-A")
+    coarse, fine = discretise(model), discretise(refined(model, 2))
+    assert fine.n_segments == 2 * coarse.n_segments
+    np.testing.assert_allclose(fine.length[::2], coarse.length / 2)
+    np.testing.assert_allclose(fine.dry_mass[::2], coarse.dry_mass)
+    with pytest.raises(ConfigError, match="factor"):
+        refined(model, 0)

@@ -214,3 +214,56 @@ def test_line_in_a_side_current_settles_where_reactions_balance_drag(case):
     total_drag_y = np.sum(drag[:, 1])
     reactions_y = res.fairlead_force[1] + res.anchor_force[1]
     assert reactions_y == pytest.approx(total_drag_y, rel=5e-3)    # the line's pull on them
+
+
+def test_axial_damping_fades_in_so_tension_is_continuous(case):
+    """T = EA e + c de/dt min(1, e / DAMPING_ONSET) while taut: no jump when a segment snaps
+    taut, and a segment unloading faster than its damping allows goes slack, not push."""
+    from dataclasses import replace
+
+    from moorline.forces import SegmentGeometry
+    from moorline.forces.tension import DAMPING_ONSET, segment_tension
+    from moorline.mesh import discretise
+
+    mesh = discretise(case("D"))
+    mesh = replace(mesh, axial_damping=np.full(mesh.n_segments, 1e6))
+    x = np.concatenate([[0.0], np.cumsum(mesh.length)])
+    velocities = np.zeros((mesh.n_nodes, 3))
+    velocities[1::2, 0] = 0.1                             # every other segment stretching
+    for strain, share in ((-1e-9, 0.0), (1e-9, 1e-4), (0.5 * DAMPING_ONSET, 0.5),
+                          (2 * DAMPING_ONSET, 1.0)):
+        y = np.stack([x * (1 + strain), 0 * x, 0 * x], axis=1)
+        tension = segment_tension(mesh, SegmentGeometry.of(y), velocities)
+        rate = np.diff(velocities[:, 0]) / mesh.length
+        expected = mesh.axial_stiffness * max(strain, 0.0) + 1e6 * rate * share
+        # atol: the strain of nodes up to 370 m from the origin rounds to ~1e-14: EA x 1e-14
+        np.testing.assert_allclose(tension, np.maximum(expected, 0.0), rtol=1e-6, atol=1e-4)
+    assert np.min(tension) == 0.0                         # the shortening ones: slack
+
+
+def test_refined_damped_line_runs_the_wave_surge(case):
+    """The paper's Case D cut into 144 segments (0.5 m chain at the padeye), with the axial
+    damping ratio 0.5 of the MoorDyn cross-check deck, runs the 6 m / 10 s surge: slack
+    chain snapping taut at 0.5 m is where Newton used to cycle. Its peak is within 0.1% of
+    the 36-segment deck's (the mesh convergence of the damped line)."""
+    from dataclasses import replace
+    from pathlib import Path
+
+    from moorline.io.moordyn import read_moordyn
+    from moorline.mesh import refined
+    from moorline.prescribed import Surge, run_surge
+
+    deck = read_moordyn(Path(__file__).parent / "data" / "xiong2016-D-zeta05.dat")
+    peaks = []
+    for factor in (1, 4):
+        model = refined(deck, factor)                     # the same damping ratio:
+        model = replace(model, sections=[replace(s, dry_mass=None,   # c = zeta L sqrt(EA m)
+                                                 axial_damping=s.axial_damping / factor)
+                                         for s in model.sections])
+        sim = LineSimulator(model)
+        sim.initialise()
+        series = run_surge(sim, Surge(6.0, 10.0), 3, 0.1)
+        assert series.failure is None, series.failure
+        peaks.append(series.last_period_stats(10.0)["fairlead_tension"]["max"])
+    assert sim.mesh.n_segments == 144
+    assert peaks[1] == pytest.approx(peaks[0], rel=1e-3)

@@ -13,6 +13,7 @@ import pytest
 from moorline.dynamics import LineSimulator
 from moorline.dynamics.simulator import DEFAULT_DT_MAX
 from moorline.io.config import load_config
+from moorline.mesh import refined
 from moorline.prescribed import Surge, run_surge
 
 KN = 1e3
@@ -25,10 +26,7 @@ def surge_run(letter, amplitude, period, periods, dt, dt_max=DEFAULT_DT_MAX, sli
     model = load_config(f"xiong2016-{letter}")
     if slip is not None:
         model.soil.slip_distance = slip
-    if refine > 1:
-        for section in model.sections:
-            section.segment_length /= refine
-        model.mesh.fine_segment_length /= refine
+    model = refined(model, refine)
     sim = LineSimulator(model, dt_max=dt_max)
     sim.initialise()
     series = run_surge(sim, Surge(amplitude, period), periods, dt)

@@ -12,15 +12,36 @@ from ..mesh import Mesh
 from . import NodalLoad, SegmentGeometry
 
 
+#: Strain over which the axial damping of a segment fades in once it is taut [-].
+DAMPING_ONSET = 1e-5
+
+
+def _tension_parts(mesh: Mesh, geom: SegmentGeometry, velocities: np.ndarray | None):
+    """Tension, strain, strain rate and damping onset factor of every segment (the last two
+    zero without damping)."""
+    strain = geom.length / mesh.length - 1.0
+    tension = mesh.axial_stiffness * np.maximum(strain, 0.0)
+    if velocities is None or not mesh.damped:
+        zeros = np.zeros_like(strain)
+        return tension, strain, zeros, zeros
+    rate = np.einsum("ij,ij->i", np.diff(velocities, axis=0), geom.tangent) / mesh.length
+    onset = np.clip(strain / DAMPING_ONSET, 0.0, 1.0)
+    tension = np.maximum(tension + mesh.axial_damping * rate * onset, 0.0)
+    return tension, strain, rate, onset
+
+
 def segment_tension(mesh: Mesh, geom: SegmentGeometry,
                     velocities: np.ndarray | None = None) -> np.ndarray:
-    """Tension of every segment [N]: ``EA (l - L)/L + c dl/dt / L`` while taut, else 0."""
-    strain = geom.length / mesh.length - 1.0
-    tension = mesh.axial_stiffness * strain
-    if velocities is not None and mesh.damped:
-        rate = np.einsum("ij,ij->i", np.diff(velocities, axis=0), geom.tangent) / mesh.length
-        tension = tension + mesh.axial_damping * rate
-    return np.where(strain > 0.0, tension, 0.0)
+    """Tension of every segment [N]: ``EA e + c de/dt min(1, e / DAMPING_ONSET)`` while taut
+    (strain ``e = (l - L)/L > 0``), else 0, and never negative.
+
+    The structural damping c fades in over the first ``DAMPING_ONSET`` of strain, so that
+    the tension stays continuous when a slack segment snaps taut: at full strength from
+    e = 0 it would jump from 0 to ``c de/dt`` (190 kN on a 0.5 m chain segment of the
+    paper's line at a damping ratio of 0.5) and Newton would cycle across the jump. A
+    segment unloading faster than its damping allows goes slack rather than push.
+    """
+    return _tension_parts(mesh, geom, velocities)[0]
 
 
 def tension_gradient(mesh: Mesh, geom: SegmentGeometry) -> np.ndarray:
@@ -39,27 +60,32 @@ def tension_load(mesh: Mesh, geom: SegmentGeometry, velocities: np.ndarray | Non
     tension : ndarray (n_seg,)  [N]
     load : NodalLoad
         ``force``: +T tau on the padeye-side node, -T tau on the other (Eq. 3).
-        ``dfdy``: Eq. 15-17, ``K = (EA/L) tau tau^T + (T/l) (I - tau tau^T)`` per segment.
-        ``dfdv``: ``(c/L) tau tau^T`` from the axial damping, when velocities are given
-        and some segment has damping (None otherwise).
+        ``dfdy``: Eq. 15-17, ``K = (EA/L) tau tau^T + (T/l) (I - tau tau^T)`` per segment
+        (with damping, plus the derivative of its onset; the dependence of the strain rate
+        on the direction is left out).
+        ``dfdv``: ``(c/L) tau tau^T`` (times the onset) from the axial damping, when
+        velocities are given and some segment has damping (None otherwise).
         With ``slack_tangent`` (default) a slack segment keeps its axial stiffness
         ``(EA/L) tau tau^T`` in the Jacobian: the exact tangent there is zero, which leaves
         Newton no direction to re-tension it (a Newton Jacobian need not be exact, Low &
         Langley 2006; the residual is). ``slack_tangent=False`` gives the exact derivative.
     """
-    tension = segment_tension(mesh, geom, velocities)
+    tension, strain, rate, onset = _tension_parts(mesh, geom, velocities)
     pulling = tension[:, None] * geom.tangent
     force = np.zeros((mesh.n_nodes, 3))
     force[:-1] += pulling
     force[1:] -= pulling
-    taut = (geom.length > mesh.length).astype(float)
-    stiff = np.ones_like(taut) if slack_tangent else taut
+    active = (strain > 0.0) & (tension > 0.0)
+    fading = active & (strain < DAMPING_ONSET)
+    axial = np.where(active, mesh.axial_stiffness, 0.0) / mesh.length
+    axial += np.where(fading, mesh.axial_damping * rate / DAMPING_ONSET, 0.0) / mesh.length
+    if slack_tangent:
+        axial = np.where(active, axial, mesh.axial_stiffness / mesh.length)
     tt = geom.tangent_outer
-    k = ((stiff * mesh.axial_stiffness / mesh.length)[:, None, None] * tt
-         + (tension / geom.length)[:, None, None] * geom.projector)
+    k = axial[:, None, None] * tt + (tension / geom.length)[:, None, None] * geom.projector
     load = NodalLoad(force, dfdy=BlockTridiagonal.from_segments(-k, k, k, -k))
     if velocities is not None and mesh.damped:
-        c = (taut * mesh.axial_damping / mesh.length)[:, None, None] * tt
+        c = (np.where(active, onset, 0.0) * mesh.axial_damping / mesh.length)[:, None, None] * tt
         load.dfdv = BlockTridiagonal.from_segments(-c, c, c, -c)
     return tension, load
 
@@ -71,7 +97,7 @@ def tension_model_change(mesh: Mesh, geom: SegmentGeometry, tension: np.ndarray,
     force and dF/dy) when the segments flagged ``modelled_taut`` are modelled taut and the
     others slack, instead of each in the state it is in.
 
-    A segment modelled taut while slack follows the elastic law continued below its length,
+    A segment is taut where it carries tension. A segment modelled taut while slack follows the elastic law continued below its length,
     ``T = EA (l - L)/L`` (a compression), with the axial stiffness ``(EA/L) tau tau^T`` (its
     negative geometric stiffness left out: a Newton Jacobian need not be exact); a segment
     modelled slack while taut loses its force and its whole stiffness (Eq. 15-17). Newton
@@ -83,7 +109,7 @@ def tension_model_change(mesh: Mesh, geom: SegmentGeometry, tension: np.ndarray,
     force : ndarray (n_nodes, 3)  [N]
     dfdy : BlockTridiagonal  [N/m]
     """
-    taut = geom.length > mesh.length
+    taut = tension > 0.0
     on = modelled_taut & ~taut
     off = taut & ~modelled_taut
     axial = mesh.axial_stiffness / mesh.length
