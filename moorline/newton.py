@@ -11,7 +11,7 @@ The dynamic solver takes plain Newton steps: there the mass term keeps the itera
 basin, and the damping measured slower (linear) convergence through snap events. Each
 correction is solved with the segments that go slack or taut in their new state
 (:meth:`moorline.dynamics.LineSimulator._correction`); a step that still fails is retried
-with substeps.
+with substeps, whose corrections are damped by this test after a few plain iterations.
 """
 from __future__ import annotations
 

@@ -30,10 +30,10 @@ def test_simulate_json_csv_plot(tmp_path, capsys):
 def test_simulate_failure_keeps_csv_and_exits_nonzero(tmp_path, capsys, monkeypatch):
     original = LineSimulator._newton_step
 
-    def failing(self, state, t1, path):
+    def failing(self, state, t1, path, *damping):
         if t1 > 0.55:
             raise ConvergenceError("forced", iterations=3, residual=1.0, time=t1)
-        return original(self, state, t1, path)
+        return original(self, state, t1, path, *damping)
 
     monkeypatch.setattr(LineSimulator, "_newton_step", failing)
     out_csv = tmp_path / "run.csv"

@@ -242,10 +242,11 @@ def test_axial_damping_fades_in_so_tension_is_continuous(case):
 
 
 def test_refined_damped_line_runs_the_wave_surge(case):
-    """The paper's Case D cut into 144 segments (0.5 m chain at the padeye), with the axial
-    damping ratio 0.5 of the MoorDyn cross-check deck, runs the 6 m / 10 s surge: slack
-    chain snapping taut at 0.5 m is where Newton used to cycle. Its peak is within 0.1% of
-    the 36-segment deck's (the mesh convergence of the damped line)."""
+    """The paper's Case D cut into 144 and 288 segments (0.5 and 0.25 m chain at the
+    padeye), with the axial damping ratio 0.5 of the MoorDyn cross-check deck, runs the
+    6 m / 10 s surge: slack chain snapping taut on short segments is where Newton used to
+    cycle (the damping's onset, the halved reversals and the damped retries). The peaks are
+    within 0.1% of the 36-segment deck's (the mesh convergence of the damped line)."""
     from dataclasses import replace
     from pathlib import Path
 
@@ -255,7 +256,7 @@ def test_refined_damped_line_runs_the_wave_surge(case):
 
     deck = read_moordyn(Path(__file__).parent / "data" / "xiong2016-D-zeta05.dat")
     peaks = []
-    for factor in (1, 4):
+    for factor in (1, 4, 8):
         model = refined(deck, factor)                     # the same damping ratio:
         model = replace(model, sections=[replace(s, dry_mass=None,   # c = zeta L sqrt(EA m)
                                                  axial_damping=s.axial_damping / factor)
@@ -265,5 +266,5 @@ def test_refined_damped_line_runs_the_wave_surge(case):
         series = run_surge(sim, Surge(6.0, 10.0), 3, 0.1)
         assert series.failure is None, series.failure
         peaks.append(series.last_period_stats(10.0)["fairlead_tension"]["max"])
-    assert sim.mesh.n_segments == 144
-    assert peaks[1] == pytest.approx(peaks[0], rel=1e-3)
+    assert sim.mesh.n_segments == 288
+    assert peaks[1:] == pytest.approx([peaks[0]] * 2, rel=1e-3)

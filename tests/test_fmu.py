@@ -395,7 +395,7 @@ def test_solver_failure_is_discarded_and_the_line_stays_usable(fmu, monkeypatch)
     positions = SLOW.positions(x0_of(CASE), times)
     line = FmpyLine(fmu, config=CASE)
 
-    def no_convergence(self, state, t1, path):
+    def no_convergence(self, state, t1, path, *damping):
         raise ConvergenceError(f"Newton did not converge at t = {t1:.6g} s (injected)",
                                iterations=25, residual=1.0, time=t1)
 

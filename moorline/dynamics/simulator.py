@@ -19,7 +19,8 @@ from ..forces.tension import tension_model_change
 from ..mesh import Mesh, discretise
 from ..model import LineModel
 from ..results import LineResult, line_result
-from ..statics import TOLERANCE, force_scale, solve_static, static_forces
+from ..newton import damped_step
+from ..statics import MAX_STEP, TOLERANCE, force_scale, solve_static, static_forces
 from .loads import DynamicForces, dynamic_forces, node_mass
 from .paths import FairleadPath
 from .schemes import Scheme, make_scheme
@@ -29,6 +30,14 @@ DEFAULT_DT_MAX = 0.1
 #: Default scheme and its high-frequency spectral radius (see :class:`LineSimulator`).
 DEFAULT_SCHEME = "generalized-alpha"
 DEFAULT_RHO_INF = 0.0
+#: In a retried step, Newton iterations after which each correction is damped (Deuflhard's
+#: natural monotonicity test, :func:`moorline.newton.damped_step`, no node moving more than
+#: MAX_STEP of the shortest segment). A first attempt takes plain Newton steps, quadratic
+#: where they converge; near the padeye of a finely cut line (0.5 m chain on the seabed)
+#: they can instead cycle for centimetres at meganewton residuals, and the retries then need
+#: the damping (measured: the paper's Case D at a damping ratio of 0.5 cut into 288 segments
+#: fails at 16.2 s of the 6 m / 10 s surge without it, and runs with it).
+DAMPED_AFTER = 4
 #: Most re-solves of a Newton correction for segments that change state (see _correction).
 STATE_PASSES = 4
 
@@ -87,6 +96,19 @@ class SolverStats:
     retried_steps: int = 0
 
 
+@dataclass
+class _Iterate:
+    """One Newton iterate of a step: end-of-step positions, velocities, accelerations, the
+    alpha-point positions and the loads and residual there."""
+
+    y: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    y_g: np.ndarray
+    forces: DynamicForces
+    residual: np.ndarray
+
+
 class LineSimulator:
     """Time-domain simulation of one line with a prescribed fairlead motion.
 
@@ -133,6 +155,7 @@ class LineSimulator:
         self.max_iterations = int(max_iterations)
         self.max_halvings = int(max_halvings)
         self._mass = node_mass(self.mesh)
+        self._max_step = MAX_STEP * float(np.min(self.mesh.length))
         self._state: SimulatorState | None = None
         self._result: LineResult | None = None
         self._fairlead_velocity = np.zeros(3)
@@ -234,7 +257,8 @@ class LineSimulator:
             try:
                 for k in range(1, pieces + 1):
                     t_k = state.time + (t_next - state.time) * k / pieces if k < pieces else t_next
-                    trial, result = self._newton_step(trial, t_k, path)
+                    trial, result = self._newton_step(trial, t_k, path,
+                                                      DAMPED_AFTER if halving else None)
                 return trial, result
             except ConvergenceError as exc:
                 error = exc
@@ -245,8 +269,10 @@ class LineSimulator:
             f"substeps: largest residual {error.residual:.4g} N after {error.iterations} "
             f"iterations", iterations=error.iterations, residual=error.residual, time=t_next)
 
-    def _newton_step(self, state: SimulatorState, t1: float, path):
-        """Solve one generalised-alpha / Newmark step (Eq. 28-29) by Newton-Raphson."""
+    def _newton_step(self, state: SimulatorState, t1: float, path,
+                     damped_after: int | None = None):
+        """Solve one generalised-alpha / Newmark step (Eq. 28-29) by Newton-Raphson, with
+        damped corrections after ``damped_after`` iterations (never by default)."""
         sc = self.scheme
         dt = t1 - state.time
         y0, v0, a0 = state.positions, state.velocities, state.accelerations
@@ -259,8 +285,8 @@ class LineSimulator:
         c_a = 1.0 / (sc.beta * dt * dt)
         c_v = sc.gamma / (sc.beta * dt)
         weight_f, weight_m = 1.0 - sc.alpha_f, 1.0 - sc.alpha_m
-        previous = None
-        for iteration in range(self.max_iterations + 1):
+
+        def evaluate(y1: np.ndarray) -> _Iterate:
             a1 = c_a * (y1 - predictor)
             v1 = v0 + dt * ((1.0 - sc.gamma) * a0 + sc.gamma * a1)
             a1[0], v1[0] = 0.0, 0.0
@@ -273,31 +299,41 @@ class LineSimulator:
                                     mid_disp)
             self.stats.evaluations += 1
             inertia = np.einsum("nij,nj->ni", forces.mass, a_g)
-            residual = (forces.total - inertia)[1:-1]
-            res_max = float(np.max(np.abs(residual))) if len(residual) else 0.0
-            if res_max <= self.tolerance * force_scale(self.mesh, forces.tension):
+            return _Iterate(y1, v1, a1, y_g, forces, (forces.total - inertia)[1:-1])
+
+        it, previous = evaluate(y1), None
+        for iteration in range(self.max_iterations + 1):
+            res_max = float(np.max(np.abs(it.residual))) if len(it.residual) else 0.0
+            if res_max <= self.tolerance * force_scale(self.mesh, it.forces.tension):
+                forces = it.forces
                 if sc.alpha_f:                    # report the loads at t1, not the alpha point
-                    forces = dynamic_forces(self.model, self.mesh, self._mass, y1, v1,
-                                            state.soil, 0.5 * (y1[:-1] + y1[1:]) - mid0)
+                    forces = dynamic_forces(self.model, self.mesh, self._mass, it.y, it.v,
+                                            state.soil, 0.5 * (it.y[:-1] + it.y[1:]) - mid0)
                     self.stats.evaluations += 1
                 soil = forces.soil if forces.soil is not None else state.soil
-                new = SimulatorState(t1, y1, v1, a1, soil.copy())
+                new = SimulatorState(t1, it.y, it.v, it.a, soil.copy())
                 self.stats.steps += 1
-                return new, self._result_of(new, forces, a1, iteration, res_max)
+                return new, self._result_of(new, forces, it.a, iteration, res_max)
             if iteration == self.max_iterations or not np.isfinite(res_max):
                 break
-            jac = forces.dfdy.scaled(weight_f)
-            jac += forces.dfdv.scaled(weight_f * c_v)
-            jac.diag -= (weight_m * c_a) * forces.mass
+            jac = it.forces.dfdy.scaled(weight_f)
+            jac += it.forces.dfdv.scaled(weight_f * c_v)
+            jac.diag -= (weight_m * c_a) * it.forces.mass
             try:
-                step = self._correction(jac, residual, forces.tension, y_g, weight_f)
+                if damped_after is not None and iteration >= damped_after:
+                    self.stats.factorisations += 1
+                    it = damped_step(evaluate, lambda i: i.residual, it.y, it, jac,
+                                     max_step=self._max_step)[1]
+                    continue
+                step = self._correction(jac, it.residual, it.forces.tension, it.y_g, weight_f)
             except (np.linalg.LinAlgError, ValueError):
                 break
             if previous is not None and _reverses(step, previous):
                 step = 0.5 * step
             previous = step
-            y1 = y1.copy()
+            y1 = it.y.copy()
             y1[1:-1] += step
+            it = evaluate(y1)
         raise ConvergenceError(f"Newton did not converge at t = {t1:.6g} s",
                                iterations=iteration, residual=res_max, time=t1)
 
