@@ -268,3 +268,21 @@ def test_refined_damped_line_runs_the_wave_surge(case):
         peaks.append(series.last_period_stats(10.0)["fairlead_tension"]["max"])
     assert sim.mesh.n_segments == 288
     assert peaks[1:] == pytest.approx([peaks[0]] * 2, rel=1e-3)
+
+
+def test_catenary_on_the_seabed_runs_at_coarse_steps():
+    """The three-chain catenary deck (370 m of chain on the seabed, axial damping ratio 0.5)
+    runs its 4 m / 14 s surge at 0.1 s steps: its touchdown node, where a node lands on the
+    seabed at speed, is where a damping switched on at full strength made Newton cycle
+    (failed at 6.4 s). The peak is that of the 0.01 s steps within 0.5% (the MoorDyn
+    cross-check's coupling step, tests/test_moordyn.py)."""
+    from pathlib import Path
+
+    from moorline.crosscheck import moorline_surge
+    from moorline.io.moordyn import read_moordyn_deck
+    from moorline.prescribed import Surge
+
+    deck = read_moordyn_deck(Path(__file__).parent / "data" / "catenary-3chain.dat")
+    coarse = moorline_surge(deck, Surge(4.0, 14.0), 42.0, 0.1, dt_max=0.1)
+    fine = moorline_surge(deck, Surge(4.0, 14.0), 42.0, 0.01, dt_max=0.05)
+    assert coarse.last_period(14.0)[0] == pytest.approx(fine.last_period(14.0)[0], rel=5e-3)

@@ -69,13 +69,20 @@ def test_static_soil_stiffness(state_a):
     assert rel_err(load(y).dfdy.dense(), fd_jacobian(lambda p: load(p).force, y)) <= 1e-6
 
 
-def test_seabed_stiffness_and_damping(case):
+@pytest.mark.parametrize("lift", [-0.003, 0.0077])
+def test_seabed_stiffness_and_damping(case, lift):
+    """Chain lying on the seabed pushed 3 mm deeper, or lifted to within the damping's
+    1 mm onset (the static penetration is 8 mm)."""
+    from moorline.forces.seabed import DAMPING_ONSET
+
     model = case("D")
     mesh = discretise(model)
     y = solve_static(model, [150.0, 0.0, 0.0]).positions        # chain lying on the seabed
-    y[1:-1, 2] -= 0.003
+    y[1:-1, 2] += lift
     v = np.random.default_rng(3).normal(size=y.shape)
     mud = model.environment.mudline
+    depth = mud - y[1:-1, 2]
+    assert np.any((depth > 0) & (depth < DAMPING_ONSET)) == (lift > 0)
     load = seabed_load(mesh, model.seabed, mud, y, v)
     fy = fd_jacobian(lambda p: seabed_load(mesh, model.seabed, mud, p, v).force, y)
     fv = fd_jacobian(lambda q: seabed_load(mesh, model.seabed, mud, y, q).force, v)
