@@ -57,8 +57,10 @@ def test_slow_surge_tdp_anti_phase():
     assert corr < -0.8
 
 
-@pytest.mark.xfail(reason="measured: TDP x 7.22..13.25 m, amplitude 3.0 m (paper 5.65 m +-15%); "
-                          "the laid-down chain does not travel as far out, open", strict=False)
+@pytest.mark.xfail(reason="measured: TDP x 7.22..13.24 m, amplitude 3.0 m (paper 5.65 m +-15%); "
+                          "the static TDP moves only 6.9..11.2 m over x = 188..212 m, the same "
+                          "with 1 m segments, so no slow surge reaches 5.65 m; open",
+                   strict=False)
 def test_slow_surge_tdp_amplitude():
     stats = slow("A").last_period_stats(100.0)["tdp_x"]
     assert 0.5 * (stats["max"] - stats["min"]) == pytest.approx(5.65, rel=0.15)
@@ -95,7 +97,7 @@ def test_wave_surge_tdp_range_low_end():
     assert wave("A").last_period_stats(10.0)["tdp_x"]["min"] == pytest.approx(6.7, abs=1.5)
 
 
-@pytest.mark.xfail(reason="measured: TDP x reaches 12.4 m (paper 15.4 m +- 1.5 m), open",
+@pytest.mark.xfail(reason="measured: TDP x reaches 12.2 m (paper 15.4 m +- 1.5 m), open",
                    strict=False)
 def test_wave_surge_tdp_range_high_end():
     assert wave("A").last_period_stats(10.0)["tdp_x"]["max"] == pytest.approx(15.4, abs=1.5)
