@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import asdict
 from typing import Sequence
 
 from .errors import ConfigError, ConvergenceError
@@ -103,7 +104,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         return _fail(f"run stopped at t = {series.failure_time:.6g} s: {series.failure}"
                      + (f" (CSV written up to the failure: {args.csv})" if args.csv else ""), 1)
     stats = {**series.last_period_stats(args.period),
-             "real_time_factor": series.real_time_factor}
+             "real_time_factor": series.real_time_factor, "solver": asdict(sim.stats)}
     if args.json:
         print(json.dumps({"case": model.name, **stats}))
         return 0

@@ -147,12 +147,13 @@ def stats_table(stats: dict) -> str:
 
     Parameters
     ----------
-    stats : dict  :meth:`TimeSeries.last_period_stats` [SI] and ``real_time_factor``.
+    stats : dict  :meth:`TimeSeries.last_period_stats` [SI], ``real_time_factor`` and,
+        optionally, ``solver``: the :class:`~moorline.dynamics.SolverStats` as a dict.
 
     Returns
     -------
-    str  max/min/mean fairlead and anchor tension [kN], the TDP x range [m] and the
-    real-time factor, one line each.
+    str  max/min/mean fairlead and anchor tension [kN], the TDP x range [m], the
+    real-time factor and the solver's work, one line each.
     """
     lines = [f"{'':<18}{'max kN':>10}{'min kN':>10}{'mean kN':>10}"]
     for name in ("fairlead_tension", "anchor_tension"):
@@ -161,4 +162,9 @@ def stats_table(stats: dict) -> str:
                      f"{s['mean'] / 1e3:10.1f}")
     lines.append(f"TDP x             {stats['tdp_x']['min']:.2f} .. {stats['tdp_x']['max']:.2f} m")
     lines.append(f"real-time factor  {stats['real_time_factor']:.1f}")
+    if "solver" in stats:
+        work = stats["solver"]
+        lines.append(f"solver            {work['steps']} steps, "
+                     f"{work['evaluations'] / max(work['steps'], 1):.1f} force evaluations "
+                     f"per step, {work['retried_steps']} retried")
     return "\n".join(lines)

@@ -21,6 +21,8 @@ def test_simulate_json_csv_plot(tmp_path, capsys):
         assert set(stats[key]) == {"max", "min", "mean"}
         assert stats[key]["min"] <= stats[key]["mean"] <= stats[key]["max"]
     assert set(stats["tdp_x"]) == {"max", "min"} and stats["real_time_factor"] > 0
+    assert stats["solver"]["steps"] == 100                 # 10 s at dt_max 0.1 s
+    assert stats["solver"]["evaluations"] > stats["solver"]["steps"]
     rows = list(csv.reader(out_csv.open()))
     assert tuple(rows[0]) == COLUMNS and len(rows) == 1 + 101
     assert float(rows[-1][0]) == pytest.approx(10.0)
