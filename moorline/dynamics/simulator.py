@@ -291,8 +291,11 @@ class LineSimulator:
             v1 = v0 + dt * ((1.0 - sc.gamma) * a0 + sc.gamma * a1)
             a1[0], v1[0] = 0.0, 0.0
             a1[-1], v1[-1] = acc_f, vel_f
-            y_g = weight_f * y1 + sc.alpha_f * y0
-            v_g = weight_f * v1 + sc.alpha_f * v0
+            if sc.alpha_f:
+                y_g = weight_f * y1 + sc.alpha_f * y0
+                v_g = weight_f * v1 + sc.alpha_f * v0
+            else:                                 # the default (rho_inf = 0) and Newmark
+                y_g, v_g = y1, v1
             a_g = weight_m * a1 + sc.alpha_m * a0
             mid_disp = 0.5 * (y_g[:-1] + y_g[1:]) - mid0
             forces = dynamic_forces(self.model, self.mesh, self._mass, y_g, v_g, state.soil,

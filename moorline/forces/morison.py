@@ -55,13 +55,13 @@ def added_mass(mesh: Mesh, geom: SegmentGeometry, wet: np.ndarray, rho: float) -
     ``M_a = rho pi D^2/4 L [C_An (I - tau tau^T) + C_At tau tau^T]`` per segment, half on each
     end node.
     """
-    vol = rho * np.pi * mesh.diameter**2 / 4.0 * mesh.length * wet
-    tt = geom.tangent_outer
-    seg = ((vol * mesh.can)[:, None, None] * (np.eye(3) - tt)
-           + (vol * mesh.cat)[:, None, None] * tt)
+    half_vol = 0.5 * rho * np.pi * mesh.diameter**2 / 4.0 * mesh.length * wet
+    seg = (half_vol * mesh.can)[:, None, None] * geom.projector
+    if mesh.cat.any():
+        seg += (half_vol * mesh.cat)[:, None, None] * geom.tangent_outer
     out = np.zeros((mesh.n_nodes, 3, 3))
-    out[:-1] += 0.5 * seg
-    out[1:] += 0.5 * seg
+    out[:-1] += seg
+    out[1:] += seg
     return out
 
 
