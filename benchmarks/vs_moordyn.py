@@ -120,7 +120,8 @@ def main() -> None:
     converged = runs[dtms[-1]].last_period(args.period)[0]
     coarsest = next(dtm for dtm in dtms if runs[dtm] is not None
                     and abs(runs[dtm].last_period(args.period)[0] / converged - 1) <= 0.005)
-    print(f"{args.deck.name} x{args.refine} ({discretise(deck.model).n_segments} segments): surge a = {args.amplitude:g} m, T = {args.period:g} s, "
+    print(f"{args.deck.name} x{args.refine} ({discretise(deck.model).n_segments} segments): "
+          f"surge a = {args.amplitude:g} m, T = {args.period:g} s, "
           f"{args.periods} periods, coupling step {args.dt:g} s")
     print(f"{'run':<34}{'wall':>12}{'RTF':>10}{'peak kN':>12}{'mean kN':>12}{'vs conv.':>9}")
     for dtm in dtms:

@@ -141,7 +141,8 @@ class LineSimulator:
     """
 
     def __init__(self, model: LineModel, *, dt_max: float = DEFAULT_DT_MAX,
-                 scheme: str = DEFAULT_SCHEME, rho_inf: float = DEFAULT_RHO_INF, tolerance: float = TOLERANCE, max_iterations: int = 25,
+                 scheme: str = DEFAULT_SCHEME, rho_inf: float = DEFAULT_RHO_INF,
+                 tolerance: float = TOLERANCE, max_iterations: int = 25,
                  max_halvings: int = 6, mesh: Mesh | None = None):
         if not (isinstance(dt_max, (int, float)) and math.isfinite(dt_max) and dt_max > 0):
             raise ConfigError("dt_max", dt_max, "must be a positive number of seconds")

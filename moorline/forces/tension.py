@@ -90,19 +90,19 @@ def tension_load(mesh: Mesh, geom: SegmentGeometry, velocities: np.ndarray | Non
     return tension, load
 
 
-
 def tension_model_change(mesh: Mesh, geom: SegmentGeometry, tension: np.ndarray,
                          modelled_taut: np.ndarray) -> tuple[np.ndarray, BlockTridiagonal]:
     """Change of the linear model of the tension forces at the current positions (nodal
     force and dF/dy) when the segments flagged ``modelled_taut`` are modelled taut and the
     others slack, instead of each in the state it is in.
 
-    A segment is taut where it carries tension. A segment modelled taut while slack follows the elastic law continued below its length,
-    ``T = EA (l - L)/L`` (a compression), with the axial stiffness ``(EA/L) tau tau^T`` (its
-    negative geometric stiffness left out: a Newton Jacobian need not be exact); a segment
-    modelled slack while taut loses its force and its whole stiffness (Eq. 15-17). Newton
-    iterations of the dynamics use it to take each correction with every segment in the
-    state it ends in (see :class:`moorline.dynamics.LineSimulator`).
+    A segment is taut where it carries tension. Modelled taut while slack, it follows the
+    elastic law continued below its length, ``T = EA (l - L)/L`` (a compression), with the
+    axial stiffness ``(EA/L) tau tau^T`` (its negative geometric stiffness left out: a
+    Newton Jacobian need not be exact); modelled slack while taut, it loses its force and
+    its whole stiffness (Eq. 15-17). Newton iterations of the dynamics use it to take each
+    correction with every segment in the state it ends in (see
+    :class:`moorline.dynamics.LineSimulator`).
 
     Returns
     -------
