@@ -274,7 +274,7 @@ def test_catenary_on_the_seabed_runs_at_coarse_steps():
     """The three-chain catenary deck (370 m of chain on the seabed, axial damping ratio 0.5)
     runs its 4 m / 14 s surge at 0.1 s steps: its touchdown node, where a node lands on the
     seabed at speed, is where a damping switched on at full strength made Newton cycle
-    (failed at 6.4 s). The peak is that of the 0.01 s steps within 0.5% (the MoorDyn
+    (failed at 33.4 s). The peak is that of the 0.01 s steps within 0.5% (the MoorDyn
     cross-check's coupling step, tests/test_moordyn.py)."""
     from pathlib import Path
 
