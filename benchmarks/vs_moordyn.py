@@ -21,7 +21,6 @@ from __future__ import annotations
 import argparse
 import re
 import shutil
-from dataclasses import replace
 import tempfile
 from pathlib import Path
 
@@ -66,10 +65,7 @@ def deck_options(path: Path) -> dict[str, str]:
 
 def refined_deck(path: Path, factor: int, folder: Path) -> Path:
     """``path`` with every segment ``factor`` times shorter, at the same damping ratio."""
-    model = refined(read_moordyn_deck(path).model, factor)
-    model = replace(model, sections=[replace(s, dry_mass=None,
-                                             axial_damping=s.axial_damping / factor)
-                                     for s in model.sections])
+    model = refined(read_moordyn_deck(path).model, factor, keep_damping_ratio=True)
     options = {k: v for k, v in deck_options(path).items() if k.lower() != "dtm"}
     out = folder / f"{path.stem}-x{factor}.dat"
     write_moordyn(model, out, options=options)

@@ -99,12 +99,20 @@ def discretise(model: LineModel) -> Mesh:
     return Mesh(*cols[:-1], section=cols[-1].astype(int))
 
 
-def refined(model: LineModel, factor: float) -> LineModel:
+def refined(model: LineModel, factor: float, *, keep_damping_ratio: bool = False) -> LineModel:
     """The same line with every segment length, fine zone included, divided by ``factor``
-    (for convergence studies: ``factor`` 2 halves them)."""
+    (for convergence studies: ``factor`` 2 halves them).
+
+    The axial damping c [N s] is a property of the line and stays, unless
+    ``keep_damping_ratio``: then it is divided by ``factor`` too, so that every segment keeps
+    its damping ratio ``c / (L sqrt(EA m))``, as MoorDyn does for a negative BA when NumSegs
+    is raised.
+    """
     if not (isinstance(factor, (int, float)) and math.isfinite(factor) and factor > 0):
         raise ConfigError("factor", factor, "must be a positive number")
-    sections = [replace(s, segment_length=s.segment_length / factor, dry_mass=None)
+    damping = 1.0 / factor if keep_damping_ratio else 1.0
+    sections = [replace(s, segment_length=s.segment_length / factor, dry_mass=None,
+                        axial_damping=s.axial_damping * damping)
                 for s in model.sections]
     mesh = replace(model.mesh, fine_segment_length=model.mesh.fine_segment_length / factor)
     return replace(model, sections=sections, mesh=mesh)

@@ -216,5 +216,8 @@ def test_refined_divides_every_segment_length():
     assert fine.n_segments == 2 * coarse.n_segments
     np.testing.assert_allclose(fine.length[::2], coarse.length / 2)
     np.testing.assert_allclose(fine.dry_mass[::2], coarse.dry_mass)
+    model.sections[0].axial_damping = 1e6
+    assert refined(model, 2).sections[0].axial_damping == 1e6
+    assert refined(model, 2, keep_damping_ratio=True).sections[0].axial_damping == 5e5
     with pytest.raises(ConfigError, match="factor"):
         refined(model, 0)

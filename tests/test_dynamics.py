@@ -247,7 +247,6 @@ def test_refined_damped_line_runs_the_wave_surge(case):
     6 m / 10 s surge: slack chain snapping taut on short segments is where Newton used to
     cycle (the damping's onset, the halved reversals and the damped retries). The peaks are
     within 0.1% of the 36-segment deck's (the mesh convergence of the damped line)."""
-    from dataclasses import replace
     from pathlib import Path
 
     from moorline.io.moordyn import read_moordyn
@@ -257,10 +256,7 @@ def test_refined_damped_line_runs_the_wave_surge(case):
     deck = read_moordyn(Path(__file__).parent / "data" / "xiong2016-D-zeta05.dat")
     peaks = []
     for factor in (1, 4, 8):
-        model = refined(deck, factor)                     # the same damping ratio:
-        model = replace(model, sections=[replace(s, dry_mass=None,   # c = zeta L sqrt(EA m)
-                                                 axial_damping=s.axial_damping / factor)
-                                         for s in model.sections])
+        model = refined(deck, factor, keep_damping_ratio=True)
         sim = LineSimulator(model)
         sim.initialise()
         series = run_surge(sim, Surge(6.0, 10.0), 3, 0.1)

@@ -28,6 +28,7 @@ class DynamicForces:
     tension : ndarray (n_seg,)  [N]
     soil : ndarray (n_seg, 3) or None  [N]  segment soil forces (the slider state).
     embedment : Embedment
+    geometry : SegmentGeometry  the chords the loads were evaluated on.
     by_effect : dict of ndarray (n_nodes, 3)  the nodal force of each effect, for diagnostics.
     """
 
@@ -38,6 +39,7 @@ class DynamicForces:
     tension: np.ndarray
     soil: np.ndarray | None
     embedment: Embedment
+    geometry: SegmentGeometry
     by_effect: dict
 
 
@@ -85,4 +87,4 @@ def dynamic_forces(model: LineModel, mesh: Mesh, structural_mass: np.ndarray,
     dfdy = BlockTridiagonal.sum([load.dfdy for load in loads.values()], mesh.n_nodes)
     dfdv = BlockTridiagonal.sum([load.dfdv for load in loads.values()], mesh.n_nodes)
     mass = added_mass(mesh, geom, wet, env.water_density) + structural_mass
-    return DynamicForces(total, dfdy, dfdv, mass, tension, soil_force, emb, by_effect)
+    return DynamicForces(total, dfdy, dfdv, mass, tension, soil_force, emb, geom, by_effect)

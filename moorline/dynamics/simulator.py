@@ -14,7 +14,6 @@ import numpy as np
 
 from ..banded import BlockTridiagonal, banded_solver
 from ..errors import ConfigError, ConvergenceError
-from ..forces import SegmentGeometry
 from ..forces.tension import tension_model_change
 from ..mesh import Mesh, discretise
 from ..model import LineModel
@@ -98,13 +97,12 @@ class SolverStats:
 
 @dataclass
 class _Iterate:
-    """One Newton iterate of a step: end-of-step positions, velocities, accelerations, the
-    alpha-point positions and the loads and residual there."""
+    """One Newton iterate of a step: end-of-step positions, velocities and accelerations,
+    and the loads (at the alpha point) and residual they give."""
 
     y: np.ndarray
     v: np.ndarray
     a: np.ndarray
-    y_g: np.ndarray
     forces: DynamicForces
     residual: np.ndarray
 
@@ -303,7 +301,7 @@ class LineSimulator:
                                     mid_disp)
             self.stats.evaluations += 1
             inertia = np.einsum("nij,nj->ni", forces.mass, a_g)
-            return _Iterate(y1, v1, a1, y_g, forces, (forces.total - inertia)[1:-1])
+            return _Iterate(y1, v1, a1, forces, (forces.total - inertia)[1:-1])
 
         it, previous = evaluate(y1), None
         for iteration in range(self.max_iterations + 1):
@@ -329,7 +327,7 @@ class LineSimulator:
                     it = damped_step(evaluate, lambda i: i.residual, it.y, it, jac,
                                      max_step=self._max_step)[1]
                     continue
-                step = self._correction(jac, it.residual, it.forces.tension, it.y_g, weight_f)
+                step = self._correction(jac, it.residual, it.forces, weight_f)
             except (np.linalg.LinAlgError, ValueError):
                 break
             if previous is not None and _reverses(step, previous):
@@ -341,8 +339,8 @@ class LineSimulator:
         raise ConvergenceError(f"Newton did not converge at t = {t1:.6g} s",
                                iterations=iteration, residual=res_max, time=t1)
 
-    def _correction(self, jac: BlockTridiagonal, residual: np.ndarray, tension: np.ndarray,
-                    y_g: np.ndarray, weight: float) -> np.ndarray:
+    def _correction(self, jac: BlockTridiagonal, residual: np.ndarray, forces: DynamicForces,
+                    weight: float) -> np.ndarray:
         """Newton correction of the interior nodes, solved with every segment's tension
         modelled in the state, taut or slack, that it has after the correction.
 
@@ -356,22 +354,19 @@ class LineSimulator:
         """
         correction = banded_solver(jac)(-residual)
         self.stats.factorisations += 1
-        chord = np.diff(y_g, axis=0)
+        geom, tension = forces.geometry, forces.tension
         rest = self.mesh.length**2
         assumed = tension > 0.0
-        geom = None
         for _ in range(STATE_PASSES):
-            delta = chord.copy()
+            delta = geom.delta.copy()
             delta[:-1] += weight * correction
             delta[1:] -= weight * correction
             after = np.einsum("ij,ij->i", delta, delta) > rest
             if np.array_equal(after, assumed):
                 break
             assumed = after
-            if geom is None:
-                geom = SegmentGeometry.of(y_g)
             force, dfdy = tension_model_change(self.mesh, geom, tension, assumed)
-            switched = BlockTridiagonal.sum([jac, dfdy.scaled(weight)], len(y_g))
+            switched = BlockTridiagonal.sum([jac, dfdy.scaled(weight)], len(geom.delta) + 1)
             correction = banded_solver(switched)(-(residual + force[1:-1]))
             self.stats.factorisations += 1
         return correction

@@ -16,6 +16,21 @@ from . import NodalLoad, SegmentGeometry
 DAMPING_ONSET = 1e-5
 
 
+def _pulling(tension: np.ndarray, geom: SegmentGeometry) -> np.ndarray:
+    """Nodal forces of segment tensions: +T tau on the padeye-side node, -T tau on the other
+    (Eq. 3), shape (n_nodes, 3)."""
+    pulling = tension[:, None] * geom.tangent
+    force = np.zeros((len(tension) + 1, 3))
+    force[:-1] += pulling
+    force[1:] -= pulling
+    return force
+
+
+def _spring_blocks(k: np.ndarray) -> BlockTridiagonal:
+    """Jacobian of :func:`_pulling` given each segment's dF_b/dy_b = ``k`` (n_seg, 3, 3)."""
+    return BlockTridiagonal.from_segments(-k, k, k, -k)
+
+
 def _tension_parts(mesh: Mesh, geom: SegmentGeometry, velocities: np.ndarray | None):
     """Tension, strain, strain rate and damping onset factor of every segment (the last two
     zero without damping)."""
@@ -71,10 +86,6 @@ def tension_load(mesh: Mesh, geom: SegmentGeometry, velocities: np.ndarray | Non
         Langley 2006; the residual is). ``slack_tangent=False`` gives the exact derivative.
     """
     tension, strain, rate, onset = _tension_parts(mesh, geom, velocities)
-    pulling = tension[:, None] * geom.tangent
-    force = np.zeros((mesh.n_nodes, 3))
-    force[:-1] += pulling
-    force[1:] -= pulling
     active = (strain > 0.0) & (tension > 0.0)
     fading = active & (strain < DAMPING_ONSET)
     axial = np.where(active, mesh.axial_stiffness, 0.0) / mesh.length
@@ -83,10 +94,10 @@ def tension_load(mesh: Mesh, geom: SegmentGeometry, velocities: np.ndarray | Non
         axial = np.where(active, axial, mesh.axial_stiffness / mesh.length)
     tt = geom.tangent_outer
     k = axial[:, None, None] * tt + (tension / geom.length)[:, None, None] * geom.projector
-    load = NodalLoad(force, dfdy=BlockTridiagonal.from_segments(-k, k, k, -k))
+    load = NodalLoad(_pulling(tension, geom), dfdy=_spring_blocks(k))
     if velocities is not None and mesh.damped:
         c = (np.where(active, onset, 0.0) * mesh.axial_damping / mesh.length)[:, None, None] * tt
-        load.dfdv = BlockTridiagonal.from_segments(-c, c, c, -c)
+        load.dfdv = _spring_blocks(c)
     return tension, load
 
 
@@ -115,10 +126,6 @@ def tension_model_change(mesh: Mesh, geom: SegmentGeometry, tension: np.ndarray,
     axial = mesh.axial_stiffness / mesh.length
     change = (np.where(on, axial * (geom.length - mesh.length), 0.0)
               - np.where(off, tension, 0.0))
-    pulling = change[:, None] * geom.tangent
-    force = np.zeros((mesh.n_nodes, 3))
-    force[:-1] += pulling
-    force[1:] -= pulling
     k = (np.where(on, axial, 0.0) - np.where(off, axial, 0.0))[:, None, None] * geom.tangent_outer
     k -= np.where(off, tension / geom.length, 0.0)[:, None, None] * geom.projector
-    return force, BlockTridiagonal.from_segments(-k, k, k, -k)
+    return _pulling(change, geom), _spring_blocks(k)
