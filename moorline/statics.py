@@ -7,72 +7,24 @@ by Deuflhard's natural monotonicity test (:mod:`moorline.newton`).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from .banded import BlockTridiagonal
 from .catenary import initial_positions
 from .errors import ConvergenceError
-from .forces import NodalLoad, SegmentGeometry
-from .forces.morison import drag_load
-from .forces.seabed import seabed_load
-from .forces.soil import Embedment, embedment, static_soil_load
-from .forces.tension import tension_gradient, tension_load
-from .forces.weight import weight_load
+from .forces.assembly import LineForces, StaticForces
 from .mesh import Mesh, discretise
 from .model import LineModel
-from .newton import damped_step
+from .newton import (MAX_STEP, TOLERANCE, damped_step, force_scale, has_converged,
+                     largest_residual)
 from .results import LineResult, line_result
 
-#: Default convergence tolerance: largest nodal residual / largest segment tension.
-TOLERANCE = 1e-6
-MAX_STEP = 0.5
-
-
-@dataclass
-class StaticForces:
-    """Nodal forces of a static state, by effect, with their total and Jacobian."""
-
-    tension: np.ndarray                 # (n_seg,) [N]
-    embedment: Embedment
-    soil: np.ndarray | None             # (n_seg, 3) [N] segment soil forces
-    loads: dict[str, NodalLoad]         # "tension", "weight", "soil", "seabed", "current"
-    total: np.ndarray                   # (n_nodes, 3) [N]
-    jacobian: BlockTridiagonal          # dF/dy [N/m]
+__all__ = ["MAX_STEP", "TOLERANCE", "StaticForces", "force_scale", "solve_static",
+           "static_forces", "stiffness_curve"]
 
 
 def static_forces(model: LineModel, mesh: Mesh, positions: np.ndarray) -> StaticForces:
-    """Evaluate every static load at ``positions`` (n_nodes, 3)."""
-    geom = SegmentGeometry.of(positions)
-    mudline = model.environment.mudline
-    emb = embedment(mesh, model.soil, mudline, positions)
-    tension, tension_nodes = tension_load(mesh, geom)
-    loads = {"tension": tension_nodes, "weight": weight_load(mesh)}
-    soil = None
-    if model.soil is not None:
-        soil, loads["soil"] = static_soil_load(mesh, model.soil, emb, geom, tension,
-                                               tension_gradient(mesh, geom))
-    else:
-        loads["seabed"] = seabed_load(mesh, model.seabed, mudline, positions)
-    current = model.environment.current
-    if current is not None:
-        mid = 0.5 * (positions[:-1, 2] + positions[1:, 2])
-        loads["current"] = drag_load(mesh, geom, 1.0 - emb.fraction,
-                                     model.environment.water_density, current.at(mid),
-                                     np.zeros_like(positions))
-    total = sum(load.force for load in loads.values())
-    jacobian = BlockTridiagonal.zeros(mesh.n_nodes)
-    for load in loads.values():
-        if load.dfdy is not None:
-            jacobian += load.dfdy
-    return StaticForces(tension, emb, soil, loads, total, jacobian)
-
-
-def force_scale(mesh: Mesh, tension: np.ndarray) -> float:
-    """Force against which residuals are judged [N]: the largest tension, at least the
-    weight of the heaviest segment (a line with no tension still has to carry itself)."""
-    return max(float(tension.max()), mesh.heaviest_segment_weight, 1.0)
+    """Every static load at ``positions`` (n_nodes, 3) (see :meth:`LineForces.static`)."""
+    return LineForces(model, mesh).static(positions)
 
 
 def solve_static(model: LineModel, fairlead=None, *, mesh: Mesh | None = None,
@@ -101,19 +53,19 @@ def solve_static(model: LineModel, fairlead=None, *, mesh: Mesh | None = None,
     y = None if initial is None else _warm_start(model, mesh, np.array(initial, float), fairlead)
     if y is None:
         y = initial_positions(model, mesh, fairlead)
-    state = static_forces(model, mesh, y)
+    forces = LineForces(model, mesh)
+    state = forces.static(y)
     max_step = MAX_STEP * float(np.max(mesh.length))
     damping = 1.0
     for iteration in range(max_iterations + 1):
-        residual = state.total[1:-1]
-        res_max = float(np.max(np.abs(residual))) if len(residual) else 0.0
-        if res_max <= tolerance * force_scale(mesh, state.tension):
+        res_max = largest_residual(state.total[1:-1])
+        if has_converged(res_max, mesh, state.tension, tolerance):
             return _result(model, mesh, y, state, iteration, res_max)
         if iteration == max_iterations:
             break
-        y, state, damping = damped_step(lambda p: static_forces(model, mesh, p),
-                                        lambda st: st.total[1:-1], y, state, state.jacobian,
-                                        max_step=max_step, damping=min(1.0, 4.0 * damping))
+        y, state, damping, _ = damped_step(forces.static, lambda st: st.total[1:-1], y, state,
+                                           state.jacobian, max_step=max_step,
+                                           damping=min(1.0, 4.0 * damping))
     raise ConvergenceError(
         f"static solve of {model.name or 'line'} did not converge in {max_iterations} "
         f"iterations: largest residual {res_max:.4g} N "

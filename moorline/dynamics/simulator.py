@@ -6,23 +6,22 @@ each internal step is solved by Newton-Raphson on the block-banded system (Eq. 2
 """
 from __future__ import annotations
 
-import io
 import math
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..banded import BlockTridiagonal, banded_solver
 from ..errors import ConfigError, ConvergenceError
-from ..forces.tension import tension_model_change
+from ..forces.assembly import DynamicForces, LineForces
 from ..mesh import Mesh, discretise
 from ..model import LineModel
+from ..newton import MAX_STEP, TOLERANCE
 from ..results import LineResult, line_result
-from ..newton import damped_step
-from ..statics import MAX_STEP, TOLERANCE, force_scale, solve_static, static_forces
-from .loads import DynamicForces, dynamic_forces, node_mass
+from ..statics import solve_static
 from .paths import FairleadPath
 from .schemes import Scheme, make_scheme
+from .state import SimulatorState
+from .step import StepSettings, newton_step
 
 #: Default longest internal step [s].
 DEFAULT_DT_MAX = 0.1
@@ -37,43 +36,6 @@ DEFAULT_RHO_INF = 0.0
 #: the damping (measured: the paper's Case D at a damping ratio of 0.5 cut into 288 segments
 #: fails at 16.2 s of the 6 m / 10 s surge without it, and runs with it).
 DAMPED_AFTER = 4
-#: Most re-solves of a Newton correction for segments that change state (see _correction).
-STATE_PASSES = 4
-
-
-@dataclass
-class SimulatorState:
-    """Everything that carries over from one step to the next.
-
-    Attributes
-    ----------
-    time : [s]
-    positions, velocities, accelerations : (n_nodes, 3)  [m], [m/s], [m/s^2]
-    soil : (n_seg, 3)  [N]  segment soil forces (the sliders' state; zeros without soil).
-    """
-
-    time: float
-    positions: np.ndarray
-    velocities: np.ndarray
-    accelerations: np.ndarray
-    soil: np.ndarray
-
-    def copy(self) -> "SimulatorState":
-        return SimulatorState(self.time, self.positions.copy(), self.velocities.copy(),
-                              self.accelerations.copy(), self.soil.copy())
-
-    def to_bytes(self) -> bytes:
-        """Serialise (numpy .npz, exact)."""
-        buf = io.BytesIO()
-        np.savez(buf, **{f.name: np.asarray(getattr(self, f.name)) for f in fields(self)})
-        return buf.getvalue()
-
-    @classmethod
-    def from_bytes(cls, data: bytes) -> "SimulatorState":
-        with np.load(io.BytesIO(data)) as arrays:
-            values = {f.name: arrays[f.name].copy() for f in fields(cls)}
-        values["time"] = float(values["time"])
-        return cls(**values)
 
 
 @dataclass
@@ -93,18 +55,6 @@ class SolverStats:
     evaluations: int = 0
     factorisations: int = 0
     retried_steps: int = 0
-
-
-@dataclass
-class _Iterate:
-    """One Newton iterate of a step: end-of-step positions, velocities and accelerations,
-    and the loads (at the alpha point) and residual they give."""
-
-    y: np.ndarray
-    v: np.ndarray
-    a: np.ndarray
-    forces: DynamicForces
-    residual: np.ndarray
 
 
 class LineSimulator:
@@ -153,7 +103,7 @@ class LineSimulator:
         self.tolerance = float(tolerance)
         self.max_iterations = int(max_iterations)
         self.max_halvings = int(max_halvings)
-        self._mass = node_mass(self.mesh)
+        self.forces = LineForces(model, self.mesh)
         self._max_step = MAX_STEP * float(np.min(self.mesh.length))
         self._state: SimulatorState | None = None
         self._result: LineResult | None = None
@@ -164,7 +114,7 @@ class LineSimulator:
     def initialise(self, fairlead=None, *, time: float = 0.0) -> LineResult:
         """Start at rest from the static equilibrium with the fairlead at ``fairlead``."""
         static = solve_static(self.model, fairlead, mesh=self.mesh, tolerance=self.tolerance)
-        forces = static_forces(self.model, self.mesh, static.positions)
+        forces = self.forces.static(static.positions, float(time))
         zeros = np.zeros_like(static.positions)
         soil = forces.soil if forces.soil is not None else np.zeros((self.mesh.n_segments, 3))
         self._state = SimulatorState(float(time), static.positions.copy(), zeros, zeros.copy(),
@@ -270,106 +220,19 @@ class LineSimulator:
 
     def _newton_step(self, state: SimulatorState, t1: float, path,
                      damped_after: int | None = None):
-        """Solve one generalised-alpha / Newmark step (Eq. 28-29) by Newton-Raphson, with
-        damped corrections after ``damped_after`` iterations (never by default)."""
-        sc = self.scheme
-        dt = t1 - state.time
-        y0, v0, a0 = state.positions, state.velocities, state.accelerations
-        mid0 = 0.5 * (y0[:-1] + y0[1:])
-        predictor = y0 + dt * v0 + dt * dt * (0.5 - sc.beta) * a0
-        y1 = predictor + sc.beta * dt * dt * a0            # = y0 + dt v0 + dt^2/2 a0
-        y1[0] = y0[0]
-        pos_f, vel_f, acc_f = path(t1)
-        y1[-1] = pos_f
-        c_a = 1.0 / (sc.beta * dt * dt)
-        c_v = sc.gamma / (sc.beta * dt)
-        weight_f, weight_m = 1.0 - sc.alpha_f, 1.0 - sc.alpha_m
-
-        def evaluate(y1: np.ndarray) -> _Iterate:
-            a1 = c_a * (y1 - predictor)
-            v1 = v0 + dt * ((1.0 - sc.gamma) * a0 + sc.gamma * a1)
-            a1[0], v1[0] = 0.0, 0.0
-            a1[-1], v1[-1] = acc_f, vel_f
-            if sc.alpha_f:
-                y_g = weight_f * y1 + sc.alpha_f * y0
-                v_g = weight_f * v1 + sc.alpha_f * v0
-            else:                                 # the default (rho_inf = 0) and Newmark
-                y_g, v_g = y1, v1
-            a_g = weight_m * a1 + sc.alpha_m * a0
-            mid_disp = 0.5 * (y_g[:-1] + y_g[1:]) - mid0
-            forces = dynamic_forces(self.model, self.mesh, self._mass, y_g, v_g, state.soil,
-                                    mid_disp)
-            self.stats.evaluations += 1
-            inertia = np.einsum("nij,nj->ni", forces.mass, a_g)
-            return _Iterate(y1, v1, a1, forces, (forces.total - inertia)[1:-1])
-
-        it, previous = evaluate(y1), None
-        for iteration in range(self.max_iterations + 1):
-            res_max = float(np.max(np.abs(it.residual))) if len(it.residual) else 0.0
-            if res_max <= self.tolerance * force_scale(self.mesh, it.forces.tension):
-                forces = it.forces
-                if sc.alpha_f:                    # report the loads at t1, not the alpha point
-                    forces = dynamic_forces(self.model, self.mesh, self._mass, it.y, it.v,
-                                            state.soil, 0.5 * (it.y[:-1] + it.y[1:]) - mid0)
-                    self.stats.evaluations += 1
-                soil = forces.soil if forces.soil is not None else state.soil
-                new = SimulatorState(t1, it.y, it.v, it.a, soil.copy())
-                self.stats.steps += 1
-                return new, self._result_of(new, forces, it.a, iteration, res_max)
-            if iteration == self.max_iterations or not np.isfinite(res_max):
-                break
-            jac = it.forces.dfdy.scaled(weight_f)
-            jac += it.forces.dfdv.scaled(weight_f * c_v)
-            jac.diag -= (weight_m * c_a) * it.forces.mass
-            try:
-                if damped_after is not None and iteration >= damped_after:
-                    self.stats.factorisations += 1
-                    it = damped_step(evaluate, lambda i: i.residual, it.y, it, jac,
-                                     max_step=self._max_step)[1]
-                    continue
-                step = self._correction(jac, it.residual, it.forces, weight_f)
-            except (np.linalg.LinAlgError, ValueError):
-                break
-            if previous is not None and _reverses(step, previous):
-                step = 0.5 * step
-            previous = step
-            y1 = it.y.copy()
-            y1[1:-1] += step
-            it = evaluate(y1)
-        raise ConvergenceError(f"Newton did not converge at t = {t1:.6g} s",
-                               iterations=iteration, residual=res_max, time=t1)
-
-    def _correction(self, jac: BlockTridiagonal, residual: np.ndarray, forces: DynamicForces,
-                    weight: float) -> np.ndarray:
-        """Newton correction of the interior nodes, solved with every segment's tension
-        modelled in the state, taut or slack, that it has after the correction.
-
-        Plain Newton models a slack segment with no stiffness, so through a snap a full step
-        carries it far into tension (meganewtons on a 2 m chain segment) and the next one
-        back: the iteration cycles. Here the correction is solved again with the segments
-        that change state modelled in their new one (:func:`tension_model_change`), up to
-        ``STATE_PASSES`` times, until the states it predicts are those it assumed (an
-        active-set iteration). Measured on Case A at 6 m / 10 s: 2427 force evaluations and
-        36 retried steps without it, 1564 and none with it.
-        """
-        correction = banded_solver(jac)(-residual)
-        self.stats.factorisations += 1
-        geom, tension = forces.geometry, forces.tension
-        rest = self.mesh.length**2
-        assumed = tension > 0.0
-        for _ in range(STATE_PASSES):
-            delta = geom.delta.copy()
-            delta[:-1] += weight * correction
-            delta[1:] -= weight * correction
-            after = np.einsum("ij,ij->i", delta, delta) > rest
-            if np.array_equal(after, assumed):
-                break
-            assumed = after
-            force, dfdy = tension_model_change(self.mesh, geom, tension, assumed)
-            switched = BlockTridiagonal.sum([jac, dfdy.scaled(weight)], len(geom.delta) + 1)
-            correction = banded_solver(switched)(-(residual + force[1:-1]))
-            self.stats.factorisations += 1
-        return correction
+        """Solve one step to ``t1`` (:func:`moorline.dynamics.step.newton_step`), count its
+        work, and raise ConvergenceError if it failed."""
+        settings = StepSettings(self.tolerance, self.max_iterations, self._max_step,
+                                damped_after)
+        out = newton_step(self.forces, self.scheme, state, t1, path(t1), settings)
+        self.stats.evaluations += out.evaluations
+        self.stats.factorisations += out.factorisations
+        if not out.converged:
+            raise ConvergenceError(f"Newton did not converge at t = {t1:.6g} s",
+                                   iterations=out.iterations, residual=out.residual, time=t1)
+        self.stats.steps += 1
+        return out.state, self._result_of(out.state, out.forces, out.state.accelerations,
+                                          out.iterations, out.residual)
 
     def _result_of(self, state: SimulatorState, forces: DynamicForces, accel: np.ndarray,
                    iterations: int, residual: float) -> LineResult:
@@ -383,18 +246,7 @@ class LineSimulator:
     def _evaluate(self, state: SimulatorState) -> LineResult:
         """Result of a restored state (the loads at its positions and velocities)."""
         zero = np.zeros((self.mesh.n_segments, 3))
-        forces = dynamic_forces(self.model, self.mesh, self._mass, state.positions,
-                                state.velocities, state.soil, zero)
+        forces = self.forces.dynamic(state.positions, state.velocities, state.soil, zero,
+                                     state.time)
         return self._result_of(state, forces, state.accelerations, 0, 0.0)
 
-
-def _reverses(step: np.ndarray, previous: np.ndarray) -> bool:
-    """Whether a Newton correction undoes the previous one (cosine below -0.99).
-
-    Where a node sits between segments at their unstretched length, Newton can jump back and
-    forth between two points, each segment slack at one and taut at the other; half the
-    correction lands between them (measured: the paper's Case D cut into 144 segments, with
-    a damping ratio of 0.5, otherwise fails at 26.2 s of the 6 m / 10 s surge).
-    """
-    dot = float(np.vdot(step, previous))
-    return dot < -0.99 * float(np.linalg.norm(step) * np.linalg.norm(previous))
