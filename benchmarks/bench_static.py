@@ -6,7 +6,6 @@ Run: python benchmarks/bench_static.py   (figures are ratios within this one run
 from __future__ import annotations
 
 import time
-from dataclasses import replace
 
 import numpy as np
 
@@ -14,6 +13,7 @@ from moorline import discretise, solve_static, stiffness_curve
 from moorline.banded import banded_solver
 from moorline.catenary import initial_positions
 from moorline.io.config import load_config
+from moorline.mesh import refined
 from moorline.statics import static_forces
 
 
@@ -36,10 +36,7 @@ def main() -> None:
     print("\nNewton iteration cost against segments:")
     base = None
     for factor in (1, 4, 16, 64):
-        sections = [replace(s, segment_length=s.segment_length / factor, dry_mass=None)
-                    for s in model.sections]
-        fine = replace(model.mesh, fine_segment_length=model.mesh.fine_segment_length / factor)
-        scaled = replace(model, sections=sections, mesh=fine)
+        scaled = refined(model, factor)
         mesh = discretise(scaled)
         y = initial_positions(scaled, mesh, scaled.fairlead)
 

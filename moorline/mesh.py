@@ -84,15 +84,16 @@ def _cuts(start: float, stop: float, fine_end: float, fine: float, coarse: float
 
 def discretise(model: LineModel) -> Mesh:
     """Cut ``model`` into segments, finer over the first ``mesh.fine_length`` m (padeye side)."""
-    g = model.environment.gravity
+    g, rho = model.environment.gravity, model.environment.water_density
     rows = []
     start = 0.0
     for index, sec in enumerate(model.sections):
         stop = start + sec.length
+        dry_mass, wet_mass = sec.masses(rho)
         for length in _cuts(start, stop, model.mesh.fine_length,
                             model.mesh.fine_segment_length, sec.segment_length):
-            rows.append((length, sec.axial_stiffness, sec.diameter, sec.dry_mass,
-                         sec.wet_mass * g, sec.cdn, sec.cdt, sec.can, sec.cat,
+            rows.append((length, sec.axial_stiffness, sec.diameter, dry_mass,
+                         wet_mass * g, sec.cdn, sec.cdt, sec.can, sec.cat,
                          sec.axial_damping, index))
         start = stop
     cols = np.array(rows, dtype=float).T
@@ -111,7 +112,7 @@ def refined(model: LineModel, factor: float, *, keep_damping_ratio: bool = False
     if not (isinstance(factor, (int, float)) and math.isfinite(factor) and factor > 0):
         raise ConfigError("factor", factor, "must be a positive number")
     damping = 1.0 / factor if keep_damping_ratio else 1.0
-    sections = [replace(s, segment_length=s.segment_length / factor, dry_mass=None,
+    sections = [replace(s, segment_length=s.segment_length / factor,
                         axial_damping=s.axial_damping * damping)
                 for s in model.sections]
     mesh = replace(model.mesh, fine_segment_length=model.mesh.fine_segment_length / factor)

@@ -1,14 +1,16 @@
 """The line model: sections, environment, soil, seabed and end points.
 
 All quantities are SI (N, m, s, kg, Pa). The global frame has z = 0 at the still water
-level, z up, and the mudline at z = -water_depth (REFERENCE.md section 3). Every dataclass
-validates itself on construction and raises :class:`~moorline.errors.ConfigError` naming
-the field, its value and the allowed range.
+level, z up, and the mudline at z = -water_depth (docs/reference.md, "Conventions"). Every
+dataclass is frozen (an immutable value) and validates itself on construction: an invalid
+field raises :class:`~moorline.errors.ConfigError` naming the field, its value and the
+allowed range. Validation never changes an object; values derived from several objects (a
+section's masses depend on the water) are computed where they are needed.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -42,32 +44,88 @@ def _positive(name: str, value: float, *, allow_zero: bool = False) -> float:
 
 def _point(name: str, value) -> np.ndarray:
     try:
-        arr = np.asarray(value, dtype=float)
+        arr = np.array(value, dtype=float)
     except (TypeError, ValueError):
         raise ConfigError(name, value, "must be three numbers [x, y, z] in m") from None
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):
         raise ConfigError(name, value, "must be three finite numbers [x, y, z] in m")
+    return _frozen_array(arr)
+
+
+def _frozen_array(arr: np.ndarray) -> np.ndarray:
+    """``arr`` made read-only (a model's arrays are part of its value)."""
+    arr.flags.writeable = False
     return arr
 
 
-@dataclass
+def _string(name: str, value) -> str:
+    if not isinstance(value, str):
+        raise ConfigError(name, value, "must be a string")
+    return value
+
+
+def _set(obj, name: str, value) -> None:
+    """Store a normalised field value of a frozen dataclass during its construction."""
+    object.__setattr__(obj, name, value)
+
+
+def _check(obj, cls: type, name: str):
+    if not isinstance(obj, cls):
+        raise ConfigError(name, obj, f"must be a {cls.__name__}")
+    return obj
+
+
+class _ArrayValue:
+    """Equality, hash and pickling by value for the frozen dataclasses that hold arrays.
+
+    Pickling rebuilds the object through its constructor, so an unpickled model is
+    validated and read-only again.
+    """
+
+    def _values(self) -> tuple:
+        return tuple(getattr(self, f.name) for f in fields(self))
+
+    def __eq__(self, other: object) -> bool:
+        if type(other) is not type(self):
+            return NotImplemented
+        return all(np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b
+                   for a, b in zip(self._values(), other._values()))
+
+    def __hash__(self) -> int:
+        return hash(tuple(v.tobytes() if isinstance(v, np.ndarray) else v
+                          for v in self._values()))
+
+    def __reduce__(self):
+        return type(self), self._values()
+
+
+@dataclass(frozen=True)
 class Section:
     """A uniform length of line (Table 2 of the paper gives three).
 
-    Give exactly one of ``dry_mass`` and ``wet_mass``; the other follows from the
-    volume-equivalent ``diameter``: ``dry_mass = wet_mass + rho_w * pi * D**2 / 4``.
+    Give exactly one of ``dry_mass`` and ``wet_mass``; the other one depends on the water and
+    follows from the volume-equivalent ``diameter`` (:meth:`masses`). The fields keep what
+    was given, so :func:`dataclasses.replace` of any field gives a valid section or a
+    :class:`~moorline.errors.ConfigError` naming that field.
 
     Attributes
     ----------
     length : float  [m]  unstretched length.
     diameter : float  [m]  volume-equivalent (hydrodynamic) diameter D.
     axial_stiffness : float  [N]  EA.
-    dry_mass, wet_mass : float  [kg/m]  mass in air; submerged weight per length / g.
+    dry_mass, wet_mass : float or None  [kg/m]  mass in air; submerged weight per length / g.
     cdn, cdt : float  normal and tangential drag coefficients (Eq. 5).
     can, cat : float  normal and tangential added-mass coefficients (Eq. 6-7).
     segment_length : float  [m]  longest segment used to mesh this section.
     axial_damping : float  [N s]  structural damping c (tension c * strain rate), default 0.
     name : str  label used in tables.
+
+    Raises
+    ------
+    ConfigError
+        Naming the field without the section's place in the line (``length``); a
+        :class:`LineModel` and the readers name it in full (``sections[1].length``,
+        :meth:`ConfigError.within`).
     """
 
     length: float
@@ -83,60 +141,90 @@ class Section:
     axial_damping: float = 0.0
     name: str = ""
 
-    def validate(self, where: str, water_density: float) -> None:
-        """Check every field; fill in the missing mass from the displaced volume."""
-        self.length = _positive(f"{where}.length", self.length)
-        self.diameter = _positive(f"{where}.diameter", self.diameter)
-        self.axial_stiffness = _positive(f"{where}.axial_stiffness", self.axial_stiffness)
+    def __post_init__(self) -> None:
+        for name in ("length", "diameter", "axial_stiffness", "segment_length"):
+            _set(self, name, _positive(name, getattr(self, name)))
         for name in ("cdn", "cdt", "can", "cat", "axial_damping"):
-            setattr(self, name, _positive(f"{where}.{name}", getattr(self, name), allow_zero=True))
-        self.segment_length = _positive(f"{where}.segment_length", self.segment_length)
-        displaced = water_density * math.pi * self.diameter**2 / 4.0
+            _set(self, name, _positive(name, getattr(self, name), allow_zero=True))
         if (self.dry_mass is None) == (self.wet_mass is None):
-            raise ConfigError(f"{where}.dry_mass", self.dry_mass,
+            raise ConfigError("dry_mass", self.dry_mass,
                               "give exactly one of dry_mass and wet_mass [kg/m]")
         if self.dry_mass is not None:
-            self.dry_mass = _positive(f"{where}.dry_mass", self.dry_mass)
-            self.wet_mass = self.dry_mass - displaced
+            _set(self, "dry_mass", _positive("dry_mass", self.dry_mass))
         else:
-            self.wet_mass = _finite(f"{where}.wet_mass", self.wet_mass)
-            self.dry_mass = self.wet_mass + displaced
-            if self.dry_mass <= 0:
-                raise ConfigError(f"{where}.wet_mass", self.wet_mass,
-                                  f"must be > {-displaced:.6g} kg/m (dry mass would be <= 0)")
+            _set(self, "wet_mass", _finite("wet_mass", self.wet_mass))
+        _string("name", self.name)
+
+    def displaced_mass(self, water_density: float) -> float:
+        """Mass of the water the section displaces per length, ``rho_w pi D**2 / 4`` [kg/m]."""
+        return water_density * math.pi * self.diameter**2 / 4.0
+
+    def masses(self, water_density: float) -> tuple[float, float]:
+        """Dry and wet mass per length [kg/m] in water of ``water_density`` [kg/m^3]:
+        ``dry_mass = wet_mass + rho_w pi D**2 / 4`` (Eq. 4)."""
+        displaced = self.displaced_mass(water_density)
+        if self.dry_mass is not None:
+            return self.dry_mass, self.dry_mass - displaced
+        return self.wet_mass + displaced, self.wet_mass
 
 
-@dataclass
-class Current:
+@dataclass(frozen=True, eq=False)
+class Current(_ArrayValue):
     """A steady current profile, linearly interpolated in depth.
 
     Attributes
     ----------
-    z : ndarray  [m]  increasing depths of the profile points (global frame).
-    velocity : ndarray (n, 3)  [m/s]  current velocity at those points (w = 0).
+    z : ndarray  [m]  strictly increasing heights of the profile points (global frame).
+    velocity : ndarray (n, 3)  [m/s]  current velocity at those points.
     """
 
     z: np.ndarray
     velocity: np.ndarray
+
+    def __post_init__(self) -> None:
+        try:
+            z = np.array(self.z, dtype=float)
+            velocity = np.array(self.velocity, dtype=float)
+        except (TypeError, ValueError):
+            raise ConfigError("current", self.z, "z and velocity must be numbers") from None
+        if z.ndim != 1 or len(z) == 0 or not np.all(np.isfinite(z)):
+            raise ConfigError("current.z", self.z, "must be a non-empty array of finite "
+                                                   "heights [m]")
+        if velocity.shape != (len(z), 3) or not np.all(np.isfinite(velocity)):
+            raise ConfigError("current.velocity", self.velocity,
+                              f"must be {len(z)} rows of three finite numbers [m/s]")
+        if np.any(np.diff(z) <= 0):
+            raise ConfigError("current.z", self.z, "z must be strictly increasing")
+        _set(self, "z", _frozen_array(z))
+        _set(self, "velocity", _frozen_array(velocity))
 
     def at(self, z: np.ndarray) -> np.ndarray:
         """Current velocity at heights ``z`` [m], shape ``z.shape + (3,)`` [m/s]."""
         return np.stack([np.interp(z, self.z, self.velocity[:, k]) for k in range(3)], axis=-1)
 
 
-@dataclass
+@dataclass(frozen=True)
 class Environment:
-    """Water and gravity. The mudline is at z = -water_depth."""
+    """Water and gravity. The mudline is at z = -water_depth.
+
+    Attributes
+    ----------
+    water_depth : float  [m]
+    water_density : float  [kg/m^3]
+    gravity : float  [m/s^2]
+    current : Current or None
+    """
 
     water_depth: float
     water_density: float = 1025.0
     gravity: float = 9.80665
     current: Current | None = None
 
-    def validate(self) -> None:
-        self.water_depth = _positive("environment.water_depth", self.water_depth)
-        self.water_density = _positive("environment.water_density", self.water_density)
-        self.gravity = _positive("environment.gravity", self.gravity)
+    def __post_init__(self) -> None:
+        for name in ("water_depth", "water_density", "gravity"):
+            _set(self, name, _positive(f"environment.{name}", getattr(self, name)))
+        if self.current is not None:
+            _check(self.current, Current, "environment.current")
 
     @property
     def mudline(self) -> float:
@@ -144,7 +232,7 @@ class Environment:
         return -self.water_depth
 
 
-@dataclass
+@dataclass(frozen=True)
 class Soil:
     """Clay soil carrying the embedded chain (Eq. 8-12, Degenkamp & Dutta 1989).
 
@@ -169,13 +257,13 @@ class Soil:
     e_normal: float = 2.5
     slip_distance: float = 0.01
 
-    def validate(self) -> None:
+    def __post_init__(self) -> None:
         for name in ("su0", "su_gradient", "nc", "e_tangential", "e_normal"):
-            setattr(self, name, _positive(f"soil.{name}", getattr(self, name), allow_zero=True))
-        self.slip_distance = _positive("soil.slip_distance", self.slip_distance)
+            _set(self, name, _positive(f"soil.{name}", getattr(self, name), allow_zero=True))
+        _set(self, "slip_distance", _positive("soil.slip_distance", self.slip_distance))
 
 
-@dataclass
+@dataclass(frozen=True)
 class Seabed:
     """Penalty contact of the line on a rigid mudline, used where no soil is configured.
 
@@ -188,12 +276,12 @@ class Seabed:
     stiffness: float = DEFAULT_SEABED_STIFFNESS
     damping: float = DEFAULT_SEABED_DAMPING
 
-    def validate(self) -> None:
-        self.stiffness = _positive("seabed.stiffness", self.stiffness)
-        self.damping = _positive("seabed.damping", self.damping, allow_zero=True)
+    def __post_init__(self) -> None:
+        _set(self, "stiffness", _positive("seabed.stiffness", self.stiffness))
+        _set(self, "damping", _positive("seabed.damping", self.damping, allow_zero=True))
 
 
-@dataclass
+@dataclass(frozen=True)
 class MeshSpec:
     """How the line is cut into segments.
 
@@ -205,19 +293,26 @@ class MeshSpec:
     fine_length: float = 0.0
     fine_segment_length: float = 2.0
 
-    def validate(self) -> None:
-        self.fine_length = _positive("mesh.fine_length", self.fine_length, allow_zero=True)
-        self.fine_segment_length = _positive("mesh.fine_segment_length", self.fine_segment_length)
+    def __post_init__(self) -> None:
+        _set(self, "fine_length", _positive("mesh.fine_length", self.fine_length,
+                                            allow_zero=True))
+        _set(self, "fine_segment_length", _positive("mesh.fine_segment_length",
+                                                    self.fine_segment_length))
 
 
-@dataclass
-class LineModel:
+@dataclass(frozen=True, eq=False)
+class LineModel(_ArrayValue):
     """One mooring line from its padeye (anchor, node 0) to its fairlead (last node).
+
+    An immutable value: validated on construction, never changed after it;
+    ``dataclasses.replace(model, fairlead=...)`` gives another valid model (or a
+    :class:`~moorline.errors.ConfigError` naming the changed field), and the same sections
+    can be shared by any number of models. Equal models compare equal and pickle.
 
     Attributes
     ----------
-    sections : list of Section  ordered from the padeye to the fairlead.
-    anchor, fairlead : ndarray (3,)  [m]  end points in the global frame.
+    sections : tuple of Section  ordered from the padeye to the fairlead (a list is accepted).
+    anchor, fairlead : ndarray (3,)  [m]  end points in the global frame (read-only).
     environment : Environment
     soil : Soil or None  clay below the mudline; None for a rigid seabed (``seabed``).
     seabed : Seabed  contact used where ``soil`` is None.
@@ -225,7 +320,7 @@ class LineModel:
     name, description : str
     """
 
-    sections: list[Section]
+    sections: tuple[Section, ...]
     anchor: np.ndarray
     fairlead: np.ndarray
     environment: Environment
@@ -236,18 +331,25 @@ class LineModel:
     description: str = ""
 
     def __post_init__(self) -> None:
-        self.environment.validate()
-        if not isinstance(self.sections, list) or not self.sections:
+        env = _check(self.environment, Environment, "environment")
+        if not isinstance(self.sections, (list, tuple)) or not self.sections:
             raise ConfigError("sections", self.sections, "must be a non-empty list of sections")
+        _set(self, "sections", tuple(self.sections))
         for i, section in enumerate(self.sections):
-            section.validate(f"sections[{i}]", self.environment.water_density)
+            _check(section, Section, f"sections[{i}]")
+            if section.masses(env.water_density)[0] <= 0:
+                raise ConfigError(f"sections[{i}].wet_mass", section.wet_mass,
+                                  f"must be > {-section.displaced_mass(env.water_density):.6g}"
+                                  f" kg/m (dry mass would be <= 0)")
         if self.soil is not None:
-            self.soil.validate()
-        self.seabed.validate()
-        self.mesh.validate()
-        self.anchor = _point("anchor.position", self.anchor)
-        self.fairlead = self.check_fairlead(self.fairlead)
-        mudline = self.environment.mudline
+            _check(self.soil, Soil, "soil")
+        _check(self.seabed, Seabed, "seabed")
+        _check(self.mesh, MeshSpec, "mesh")
+        _string("name", self.name)
+        _string("description", self.description)
+        _set(self, "anchor", _point("anchor.position", self.anchor))
+        _set(self, "fairlead", self.check_fairlead(self.fairlead))
+        mudline = env.mudline
         if self.anchor[2] < mudline - 1e-9 and self.soil is None:
             raise ConfigError("anchor.position", self.anchor.tolist(),
                               f"z must be >= the mudline ({mudline:g} m) unless [soil] is given")

@@ -5,6 +5,7 @@ import copy
 import math
 import sys
 import types
+from dataclasses import replace
 from importlib.resources import files
 from pathlib import Path
 
@@ -39,8 +40,9 @@ def test_bundled_case_loads(name):
     assert model.name == name
     assert model.environment.gravity == 9.80665
     assert [s.name for s in model.sections] == ["ground chain", "polyester", "fairlead chain"]
-    assert model.sections[0].dry_mass == pytest.approx(384.4, abs=0.05)
-    assert model.sections[1].dry_mass == pytest.approx(42.63, abs=0.005)
+    rho = model.environment.water_density
+    assert model.sections[0].masses(rho)[0] == pytest.approx(384.4, abs=0.05)
+    assert model.sections[1].masses(rho)[0] == pytest.approx(42.63, abs=0.005)
     np.testing.assert_array_equal(model.fairlead, [200.0, 0.0, 0.0])
 
 
@@ -216,7 +218,8 @@ def test_refined_divides_every_segment_length():
     assert fine.n_segments == 2 * coarse.n_segments
     np.testing.assert_allclose(fine.length[::2], coarse.length / 2)
     np.testing.assert_allclose(fine.dry_mass[::2], coarse.dry_mass)
-    model.sections[0].axial_damping = 1e6
+    model = replace(model, sections=[replace(model.sections[0], axial_damping=1e6),
+                                     *model.sections[1:]])
     assert refined(model, 2).sections[0].axial_damping == 1e6
     assert refined(model, 2, keep_damping_ratio=True).sections[0].axial_damping == 5e5
     with pytest.raises(ConfigError, match="factor"):

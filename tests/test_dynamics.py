@@ -1,4 +1,6 @@
 """The stepping API: equilibrium at rest, state save/restore, and the paper's slow surge."""
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -155,8 +157,7 @@ def rotated_about_z(model, angle):
 
     c, s = np.cos(angle), np.sin(angle)
     turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    sections = [replace(sec, dry_mass=None) for sec in model.sections]
-    return replace(model, sections=sections, anchor=turn @ model.anchor,
+    return replace(model, anchor=turn @ model.anchor,
                    fairlead=turn @ model.fairlead), turn
 
 
@@ -193,8 +194,9 @@ def test_line_in_a_side_current_settles_where_reactions_balance_drag(case):
     from moorline.model import Current
 
     model = case("D")
-    model.environment.current = Current(z=np.array([-310.0, 0.0]),
-                                        velocity=np.array([[0.0, 0.5, 0.0], [0.0, 0.5, 0.0]]))
+    current = Current(z=np.array([-310.0, 0.0]),
+                      velocity=np.array([[0.0, 0.5, 0.0], [0.0, 0.5, 0.0]]))
+    model = replace(model, environment=replace(model.environment, current=current))
     sim = LineSimulator(model, dt_max=0.5)
     sim.initialise()
     for k in range(1, 1201):

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from dataclasses import replace
 from importlib.resources import files
 from pathlib import Path
 
@@ -80,7 +81,7 @@ def test_line_type_conversions(tmp_path):
     """Mass/m is the dry mass; CdAx on the wetted perimeter becomes pi * CdAx on D."""
     section = read_moordyn(deck(tmp_path, TWO_LINES_POINTS, TWO_LINES)).sections[0]
     assert section.dry_mass == 300.0
-    assert section.wet_mass == pytest.approx(300.0 - 1025.0 * math.pi * 0.2**2 / 4, rel=1e-12)
+    assert section.masses(1025.0)[1] == pytest.approx(300.0 - 1025.0 * math.pi * 0.2**2 / 4, rel=1e-12)
     assert (section.diameter, section.axial_stiffness, section.cdn, section.can,
             section.cat) == (0.2, 1e9, 2.4, 1.0, 0.5)
     assert section.cdt == pytest.approx(math.pi * 0.3, rel=1e-15)
@@ -201,7 +202,8 @@ def test_write_read_round_trip(tmp_path):
 
 def test_writer_refuses_a_current(tmp_path):
     model = load_config("xiong2016-D")
-    model.environment.current = Current(z=np.array([-310.0, 0.0]), velocity=np.zeros((2, 3)))
+    model = replace(model, environment=replace(
+        model.environment, current=Current(z=np.array([-310.0, 0.0]), velocity=np.zeros((2, 3)))))
     with pytest.raises(ConfigError, match="current"):
         write_moordyn(model, tmp_path / "c.dat")
 

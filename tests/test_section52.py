@@ -5,6 +5,7 @@ from the volume-equivalent diameter (chain 384.4 kg/m, polyester 42.63 kg/m), C_
 C_dt = 0.4 (chain) and 0.1 (polyester), no tangential added mass. Statistics are taken over
 the last period, after a one-period smooth ramp (the paper truncates a ~12 s transient).
 """
+from dataclasses import replace
 from functools import lru_cache
 
 import numpy as np
@@ -25,7 +26,7 @@ def surge_run(letter, amplitude, period, periods, dt, dt_max=DEFAULT_DT_MAX, sli
               refine=1):
     model = load_config(f"xiong2016-{letter}")
     if slip is not None:
-        model.soil.slip_distance = slip
+        model = replace(model, soil=replace(model.soil, slip_distance=slip))
     model = refined(model, refine)
     sim = LineSimulator(model, dt_max=dt_max)
     sim.initialise()

@@ -173,7 +173,10 @@ def model_from_dict(data: dict, *, default_name: str = "") -> LineModel:
         where = f"sections[{i}]"
         section = _table(value, where, _SECTION, _SECTION_REQUIRED)
         _string(section, where, "name")
-        sections.append(Section(**section))
+        try:
+            sections.append(Section(**section))
+        except ConfigError as exc:
+            raise exc.within(where) from None
     optional = {}
     for key, allowed, cls in (("soil", _SOIL, Soil), ("seabed", _SEABED, Seabed),
                               ("mesh", _MESH, MeshSpec)):
@@ -228,7 +231,8 @@ def _current(value: Any) -> Current:
         raise ConfigError(field, value, "must be a non-empty array of rows [z, ux, uy] of "
                                         "finite numbers [m, m/s, m/s]")
     table = np.array(value, dtype=float)
-    if np.any(np.diff(table[:, 0]) <= 0):
-        raise ConfigError(field, value, "z (first column) must be strictly increasing")
     velocity = np.column_stack([table[:, 1], table[:, 2], np.zeros(len(table))])
-    return Current(z=table[:, 0], velocity=velocity)
+    try:
+        return Current(z=table[:, 0], velocity=velocity)
+    except ConfigError as exc:            # z not increasing: name the rows as given
+        raise ConfigError(field, value, f"{exc.allowed} (first column)") from None

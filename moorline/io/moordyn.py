@@ -460,8 +460,14 @@ def read_moordyn_deck(path: str | Path) -> MoorDynDeck:
         raise ConfigError(where(anchor.row), " ".join(anchor.row.fields),
                           f"the padeye is below WtrDpth ({environment.water_depth:g} m): give "
                           f"the Soil* options (moorline's extension) for an embedded padeye")
+    sections = []
+    for line, _ in ordered:
+        try:
+            sections.append(_section(line, types[line.type_name]))
+        except ConfigError as exc:
+            raise exc.within(where(line.row)) from None
     model = LineModel(
-        sections=[_section(line, types[line.type_name]) for line, _ in ordered],
+        sections=sections,
         anchor=anchor.position, fairlead=fairlead.position, environment=environment,
         soil=soil,
         seabed=Seabed(stiffness=_option(where, options, ("kbot",), DEFAULT_SEABED_STIFFNESS),
@@ -535,9 +541,10 @@ def _fmt(value: float) -> str:
 def _type_rows(model: LineModel, names: list[str]) -> list[str]:
     rows = ["TypeName Diam Mass/m EA BA/-zeta EI Cd Ca CdAx CaAx",
             "(name) (m) (kg/m) (N) (N-s/-) (N-m^2) (-) (-) (-) (-)"]
+    rho = model.environment.water_density
     for name, s in zip(names, model.sections):
         rows.append(" ".join([name, *map(_fmt, (
-            s.diameter, s.dry_mass, s.axial_stiffness, s.axial_damping, 0.0, s.cdn, s.can,
+            s.diameter, s.masses(rho)[0], s.axial_stiffness, s.axial_damping, 0.0, s.cdn, s.can,
             s.cdt / math.pi, s.cat))]))
     return rows
 
