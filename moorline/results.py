@@ -1,4 +1,4 @@
-"""What a solution reports: end reactions, touchdown point, embedded length (REFERENCE.md 3)."""
+"""What a solution reports: end reactions, touchdown point, embedded length (docs/reference.md)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field

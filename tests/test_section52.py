@@ -1,6 +1,6 @@
 """Section 5.2 of the paper: forced surge of the fairlead, x(t) = 200 + r(t) a sin(2 pi t/T).
 
-Parameters the paper does not give (REFERENCE.md 2), used as in the bundled cases: dry mass
+Parameters the paper does not give (docs/reference.md), used as in the bundled cases: dry mass
 from the volume-equivalent diameter (chain 384.4 kg/m, polyester 42.63 kg/m), C_An = 1.0,
 C_dt = 0.4 (chain) and 0.1 (polyester), no tangential added mass. Statistics are taken over
 the last period, after a one-period smooth ramp (the paper truncates a ~12 s transient).

@@ -12,7 +12,8 @@ KN = 1e3
 
 # ----------------------------------------------------------------------------- Table 1
 def inverse_catenary(t_star: float, theta0: float):
-    """Embedded chain profile of Neubecker & Randolph (1995) re-derived (REFERENCE.md 4).
+    """Embedded chain profile of Neubecker & Randolph (1995) re-derived (docs/reference.md,
+    "Validation targets").
 
     Assumptions: weightless chain, no friction, so the tension T is constant along the
     embedded length; bearing per unit length growing linearly with depth, ``Q = k' z``
@@ -92,8 +93,8 @@ def test_table3_fairlead_tension(case, x, fx, fz, total):
     """Fairlead Fx, Fz and tension within 1.5% of the paper's "present" column.
 
     Case D geometry (anchor on the seabed, fairlead 310 m above). The x = 200 m row is ~1%
-    above what Case D of Table 4 and MoorPy give for the same geometry (REFERENCE.md 4); we
-    land near those, so that row uses the full 1.5%.
+    above what Case D of Table 4 and MoorPy give for the same geometry (docs/reference.md,
+    "Validation targets"); we land near those, so that row uses the full 1.5%.
     """
     res = solve_static(case("D"), [x, 0.0, 0.0])
     f = res.fairlead_force / KN

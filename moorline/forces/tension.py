@@ -1,7 +1,8 @@
 """Elastic (and optional structural-damping) tension of the massless axial springs.
 
 Eq. 2-3 (tension), Eq. 15-17 (stiffness), Xiong et al. 2016. A segment shorter than its
-unstretched length carries no tension: a mooring line cannot push (REFERENCE.md section 1).
+unstretched length carries no tension: a mooring line cannot push (docs/reference.md,
+"Model").
 """
 from __future__ import annotations
 

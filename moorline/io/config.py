@@ -1,7 +1,7 @@
 """Line models from TOML configuration files and the bundled cases.
 
 A configuration is a TOML document in SI units (N, m, s, kg, Pa) in the global frame of
-REFERENCE.md section 3: z = 0 at the still water level, z up, the mudline at
+docs/reference.md ("Conventions"): z = 0 at the still water level, z up, the mudline at
 z = -water_depth. Every key is checked: an unknown key, a missing required one or a value of
 the wrong type raises :class:`~moorline.errors.ConfigError` naming the dotted field, e.g.
 ``sections[1].axial_stifness``. Example (Case A of Xiong et al. 2016)::
