@@ -15,10 +15,12 @@ STATIC_KEYS = {"case", "fairlead", "anchor", "tdp", "embedded_length", "nodes",
 
 
 def moorline(*args: str) -> subprocess.CompletedProcess:
+    """Run the CLI in a fresh process (0.5-0.8 s here: the tests that do are marked slow)."""
     return subprocess.run([sys.executable, "-m", "moorline", *args], capture_output=True,
                           text=True, timeout=120)
 
 
+@pytest.mark.slow
 def test_cases_lists_the_four():
     run = moorline("cases")
     assert run.returncode == 0, run.stderr
@@ -27,6 +29,7 @@ def test_cases_lists_the_four():
     assert all(len(line.split()) > 1 for line in lines)
 
 
+@pytest.mark.slow
 def test_static_json_case_a():
     run = moorline("static", "xiong2016-A", "--json")
     assert run.returncode == 0, run.stderr
@@ -39,6 +42,7 @@ def test_static_json_case_a():
     assert len(out["nodes"]) == len(out["segment_tension"]) + 1 == 37
 
 
+@pytest.mark.slow
 def test_static_table_and_fairlead_option():
     run = moorline("static", "xiong2016-B", "--fairlead", "195", "0", "0")
     assert run.returncode == 0, run.stderr
@@ -47,6 +51,7 @@ def test_static_table_and_fairlead_option():
         assert any(line.startswith(label) for line in run.stdout.splitlines()), label
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args", [
     ("static", "BAD_CONFIG"),
     ("static", "xiong2016-A", "--fairlead", "1000", "0", "0"),
@@ -64,6 +69,7 @@ def test_config_error_exit_2_one_line(args, tmp_path):
     assert run.stdout == ""
 
 
+@pytest.mark.slow
 def test_stiffness_json_monotonic():
     run = moorline("stiffness", "xiong2016-A", "--x", "190:210:5", "--json")
     assert run.returncode == 0, run.stderr
@@ -74,6 +80,7 @@ def test_stiffness_json_monotonic():
     assert all(a < b for a, b in zip(tensions, tensions[1:]))
 
 
+@pytest.mark.slow
 def test_stiffness_bad_range_is_a_usage_error():
     run = moorline("stiffness", "xiong2016-A", "--x", "190:210")
     assert run.returncode == 2
@@ -82,6 +89,7 @@ def test_stiffness_bad_range_is_a_usage_error():
 
 @pytest.mark.parametrize("args", [("static", "xiong2016-A"),
                                   ("stiffness", "xiong2016-C", "--x", "195:205:3")])
+@pytest.mark.slow
 def test_plot_writes_png(args, tmp_path):
     png = tmp_path / "figure.png"
     run = moorline(*args, "--plot", str(png))

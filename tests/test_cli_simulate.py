@@ -13,6 +13,7 @@ ARGS = ["simulate", "xiong2016-D", "--amplitude", "2", "--period", "10", "--peri
         "--dt", "0.1"]
 
 
+@pytest.mark.slow
 def test_simulate_json_csv_plot(tmp_path, capsys):
     out_csv, out_png = tmp_path / "run.csv", tmp_path / "run.png"
     assert cli.main(ARGS + ["--json", "--csv", str(out_csv), "--plot", str(out_png)]) == 0

@@ -52,6 +52,8 @@ def test_restore_is_bit_identical(case, letter):
     assert np.array_equal(first.anchor_force, again.anchor_force)
 
 
+@pytest.mark.slow
+@pytest.mark.validation
 def test_section52_slow_surge_case_d(case):
     """a = 12 m, T = 100 s, Case D: max fairlead tension within 2% of 10 238.9 kN."""
     sim = LineSimulator(case("D"), dt_max=0.1)
@@ -70,6 +72,8 @@ def _positions_after(scheme, rho_inf, dt_max):
     return sim.advance_path(10.0, Surge(3.0, 20.0).path(x0)).positions
 
 
+@pytest.mark.slow
+@pytest.mark.validation
 @pytest.mark.parametrize("scheme,rho_inf", [("newmark", 1.0), ("generalized-alpha", 0.0)])
 def test_schemes_are_second_order(scheme, rho_inf):
     """Node positions after 10 s of a smooth surge (Case D, 3 m / 20 s): the error against a
@@ -186,6 +190,7 @@ def test_dynamics_do_not_depend_on_the_heading(case, letter):
     np.testing.assert_allclose(runs[1], runs[0], rtol=1e-5, atol=1e-6)
 
 
+@pytest.mark.validation
 def test_line_in_a_side_current_settles_where_reactions_balance_drag(case):
     """Case D, still fairlead, a uniform 0.5 m/s current along +y: the line settles (nodes
     slower than 1 mm/s) pushed toward +y, and the y reactions of fairlead and anchor
@@ -243,6 +248,7 @@ def test_axial_damping_fades_in_so_tension_is_continuous(case):
     assert np.min(tension) == 0.0                         # the shortening ones: slack
 
 
+@pytest.mark.slow
 def test_refined_damped_line_runs_the_wave_surge(case):
     """The paper's Case D cut into 144 and 288 segments (0.5 and 0.25 m chain at the
     padeye), with the axial damping ratio 0.5 of the MoorDyn cross-check deck, runs the
@@ -268,6 +274,7 @@ def test_refined_damped_line_runs_the_wave_surge(case):
     assert peaks[1:] == pytest.approx([peaks[0]] * 2, rel=1e-3)
 
 
+@pytest.mark.slow
 def test_catenary_on_the_seabed_runs_at_coarse_steps():
     """The three-chain catenary deck (370 m of chain on the seabed, axial damping ratio 0.5)
     runs its 4 m / 14 s surge at 0.1 s steps: its touchdown node, where a node lands on the

@@ -26,8 +26,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("pythonfmu")
-pytest.importorskip("fmpy")
+from optional_deps import require  # noqa: E402
+
+require("pythonfmu")
+require("fmpy")
 from fmpy import read_model_description  # noqa: E402
 from fmpy.fmi1 import FMICallException  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
@@ -148,6 +150,7 @@ def test_fmu_bundles_moorline_and_its_requirements(fmu):
     assert "numpy" in requirements and "scipy" in requirements
 
 
+@pytest.mark.slow
 def test_fmu_runs_from_its_own_resources(fmu, tmp_path):
     """In a fresh process where the installed moorline is hidden, the FMU's bundled copy
     (resources/moorline) is the one that runs."""
@@ -187,6 +190,7 @@ def test_fmu_runs_from_its_own_resources(fmu, tmp_path):
     assert report["tension"] == pytest.approx(static.fairlead_tension, rel=1e-6)
 
 
+@pytest.mark.slow
 def test_build_cli_with_a_config_file(tmp_path):
     """``build_fmu.py --config FILE``: the file is bundled and is the default config; the
     inputs start at its fairlead."""
@@ -274,6 +278,7 @@ def test_solver_parameters_reach_the_solver(fmu, scheme):
     assert not np.allclose(actual, direct_run(CASE, times, positions), rtol=1e-9)
 
 
+@pytest.mark.slow
 def test_communication_steps_of_01_and_001_s_give_the_same_peak(fmu):
     """The C1 path: peak fairlead tension at 0.1 s and 0.01 s communication steps within 1%
     (same 0.01 s internal steps; a linear path moves it by 1.1% on this test)."""
@@ -432,6 +437,7 @@ def fmu_peak(fmu: FmuFile, config: str, surge: Surge, periods: int, step: float)
 
 @pytest.mark.parametrize("config, paper", [("xiong2016-D", 10238.9), ("xiong2016-A", 10262.8)],
                          ids=["case-D", "case-A"])
+@pytest.mark.slow
 def test_section52_slow_surge_through_the_fmu(fmu, config, paper):
     """a = 12 m, T = 100 s, 0.5 s communication steps: max fairlead tension of the second
     period within 2% of the paper's (Case D 10 238.9 kN, Case A 10 262.8 kN)."""
@@ -481,17 +487,15 @@ class MoorlineTestSineSource(Fmi2Slave):
 '''
 
 
+@pytest.mark.slow
 def test_libcosim_runs_the_fmu_driven_by_a_sine_source(fmu, tmp_path):
     """libcosim (fixed step 0.1 s) with a pythonfmu sine source connected to the fairlead.
     libcosim hands each step's output to the inputs of the next step, so the line sees the
     source one step late; the fmpy run it must match does the same."""
-    try:                  # libcosimpy loads its native libcosimc on import
-        from libcosimpy import CosimExecution as cosim
-        from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-        from libcosimpy.CosimObserver import CosimObserver
-        from libcosimpy.CosimSlave import CosimLocalSlave
-    except (ImportError, OSError) as exc:
-        pytest.skip(f"libcosimpy cannot be loaded here: {exc}")
+    cosim = require("libcosimpy.CosimExecution")   # loads its native libcosimc on import
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
     from pythonfmu import FmuBuilder
 
     source_file = tmp_path / "moorline_test_sine_source.py"

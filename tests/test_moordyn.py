@@ -22,7 +22,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-moordyn = pytest.importorskip("moordyn")
+from optional_deps import require  # noqa: E402
+
+moordyn = require("moordyn")
 
 from moorline import solve_static  # noqa: E402
 from moorline.crosscheck import moordyn_static, moordyn_surge, moorline_surge  # noqa: E402
@@ -45,7 +47,7 @@ def deck_file(tmp_path):
     return copy
 
 
-@pytest.mark.parametrize("key", DECKS)
+@pytest.mark.parametrize("key", ["case-D", pytest.param("catenary", marks=pytest.mark.slow)])
 def test_static_forces_match_moordyn(deck_file, key):
     """Fairlead force within 0.5%, anchor force within 1% of MoorDyn's."""
     path = deck_file(key)
@@ -57,6 +59,7 @@ def test_static_forces_match_moordyn(deck_file, key):
     np.testing.assert_allclose(fairlead, ours.fairlead_force, atol=0.005 * ours.fairlead_tension)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("key", DECKS)
 def test_surge_matches_moordyn(deck_file, key):
     """x = x0 + r(t) a sin(2 pi t / T) after a one-period smooth ramp, two more periods: max and

@@ -17,6 +17,9 @@ from moorline.io.config import load_config
 from moorline.mesh import refined
 from moorline.prescribed import Surge, run_surge
 
+#: Every test here runs a surge of several periods (0.5-2 s each): all of them slow.
+pytestmark = pytest.mark.slow
+
 KN = 1e3
 PAPER_SLOW = {"A": 10262.8, "C": 10386.7, "D": 10238.9}
 
@@ -60,8 +63,7 @@ def test_slow_surge_tdp_anti_phase():
 
 @pytest.mark.xfail(reason="measured: TDP x 7.22..13.24 m, amplitude 3.0 m (paper 5.65 m +-15%); "
                           "the static TDP moves only 6.9..11.2 m over x = 188..212 m, the same "
-                          "with 1 m segments, so no slow surge reaches 5.65 m; open",
-                   strict=False)
+                          "with 1 m segments, so no slow surge reaches 5.65 m; open")
 def test_slow_surge_tdp_amplitude():
     stats = slow("A").last_period_stats(100.0)["tdp_x"]
     assert 0.5 * (stats["max"] - stats["min"]) == pytest.approx(5.65, rel=0.15)
@@ -87,7 +89,7 @@ def test_wave_surge_case_a_peak_and_ordering(capsys):
 
 @pytest.mark.xfail(reason="measured: Case D's peak is within 0.2% of Case A's (5780 vs 5789 kN at "
                           "rho_inf 0; 5804 vs 5791 at rho_inf 0.5): below what the numerical "
-                          "damping moves; the paper has D 2.8% above A", strict=False)
+                          "damping moves; the paper has D 2.8% above A")
 def test_wave_surge_case_d_peak_above_case_a():
     assert (wave("D").last_period_stats(10.0)["fairlead_tension"]["max"]
             > wave("A").last_period_stats(10.0)["fairlead_tension"]["max"])
@@ -98,8 +100,7 @@ def test_wave_surge_tdp_range_low_end():
     assert wave("A").last_period_stats(10.0)["tdp_x"]["min"] == pytest.approx(6.7, abs=1.5)
 
 
-@pytest.mark.xfail(reason="measured: TDP x reaches 12.2 m (paper 15.4 m +- 1.5 m), open",
-                   strict=False)
+@pytest.mark.xfail(reason="measured: TDP x reaches 12.2 m (paper 15.4 m +- 1.5 m), open")
 def test_wave_surge_tdp_range_high_end():
     assert wave("A").last_period_stats(10.0)["tdp_x"]["max"] == pytest.approx(15.4, abs=1.5)
 
