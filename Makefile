@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 
 demo: $(STAMP)
 	$(PY) -m moorline static xiong2016-A
-	$(PY) fmu_src/demo.py --out build/demo
+	$(PY) examples/fmu_demo.py --out build/demo
 
 test: $(STAMP)
 	$(PY) -m pytest -q

@@ -11,7 +11,7 @@ comparison uses 0.01 s internal steps on purpose, so that only the path differs.
 from __future__ import annotations
 
 import argparse
-import sys
+import importlib.util
 import tempfile
 import time
 from pathlib import Path
@@ -19,33 +19,48 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "fmu_src"))
-sys.path.insert(0, str(ROOT))
+_spec = importlib.util.spec_from_file_location("build_fmu", ROOT / "build_fmu.py")
+build_fmu = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(build_fmu)
 
-import build_fmu  # noqa: E402
-from fmpy_runner import OUTPUTS, FmpyLine, FmuFile, direct_run, fairlead_positions  # noqa: E402
-from moorline.dynamics import LineSimulator  # noqa: E402
 from moorline.dynamics.simulator import DEFAULT_DT_MAX  # noqa: E402
+from moorline.fmu.host import FmuFile, FmuInstance, path_reference  # noqa: E402
+from moorline.fmu.line import LINE_CHANNELS  # noqa: E402
 from moorline.io.config import load_config  # noqa: E402
 from moorline.prescribed import Surge  # noqa: E402
 
+OUTPUTS = LINE_CHANNELS.output_names
 TENSION = OUTPUTS.index("fairlead_tension")
 
 
+def fairlead_positions(surge: Surge, x0, times) -> np.ndarray:
+    path = surge.path(np.asarray(x0, dtype=float))
+    return np.array([path(float(t))[0] for t in times])
+
+
 def direct(config: str, times, positions, dt_max: float, c1: bool = True) -> np.ndarray:
-    """Fairlead tension [N] after every step of :func:`fmpy_runner.direct_run`."""
-    return direct_run(config, times, positions, c1=c1, dt_max=dt_max)[1:, TENSION]
+    """Fairlead tension [N] after every step of the FMU's computation without the FMU
+    (end-of-step timing, C1 or straight-line path between the points)."""
+    if not c1:
+        from moorline.dynamics import LineSimulator
+        sim = LineSimulator(load_config(config), dt_max=dt_max)
+        sim.initialise(positions[0], time=float(times[0]))
+        return np.array([sim.advance(float(t), p).fairlead_tension
+                         for t, p in zip(times[1:], positions[1:])])
+    return path_reference(config, times, positions, timing="end_of_step",
+                          dt_max=dt_max)[1:, TENSION]
 
 
 class SolverClock:
-    """Time spent inside LineSimulator.advance (the FMU runs in this process): the rest of a
-    doStep is the FMU's overhead (fmpy, pythonfmu's C layer, the slave's own work)."""
+    """Time spent inside the bundled LineSimulator.advance (the FMU runs in this process):
+    the rest of a doStep is the FMU's overhead (fmpy, pythonfmu's C layer, the slave)."""
 
-    def __init__(self):
+    def __init__(self, simulator_class):
         self.seconds = 0.0
+        self.cls = simulator_class
 
     def __enter__(self):
-        original = self.original = LineSimulator.advance
+        original = self.original = self.cls.advance
 
         def timed(sim, *args, **kwargs):
             t0 = time.perf_counter()
@@ -54,18 +69,18 @@ class SolverClock:
             finally:
                 self.seconds += time.perf_counter() - t0
 
-        LineSimulator.advance = timed
+        self.cls.advance = timed
         return self
 
     def __exit__(self, *exc):
-        LineSimulator.advance = self.original
+        self.cls.advance = self.original
 
 
 def through_fmu(fmu, config, times, positions, dt_max):
     """Fairlead tension after every step, wall time in doStep+getReal, time in the solver."""
-    line = FmpyLine(fmu, config=config, dt_max=dt_max)
+    line = FmuInstance(fmu, config=config, dt_max=dt_max, input_timing="end_of_step")
     try:
-        with SolverClock() as clock:
+        with SolverClock(fmu.package().dynamics.simulator.LineSimulator) as clock:
             t0 = time.perf_counter()
             out = line.run(times, positions)
             wall = time.perf_counter() - t0

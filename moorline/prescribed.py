@@ -10,12 +10,12 @@ from typing import Callable
 import numpy as np
 
 from .errors import ConfigError, ConvergenceError
+from .fmu.line import LINE_CHANNELS
 from .results import LineResult
 
-#: Columns of a time series, in CSV order (SI units).
-COLUMNS = ("time", "fairlead_x", "fairlead_y", "fairlead_z", "fairlead_fx", "fairlead_fy",
-           "fairlead_fz", "fairlead_tension", "anchor_fx", "anchor_fy", "anchor_fz",
-           "anchor_tension", "tdp_x", "tdp_y", "tdp_z", "tdp_tension")
+#: Columns of a time series, in CSV order (SI units): time, then the line's channels that a
+#: result has a value for (declared once, in :data:`moorline.fmu.line.LINE_CHANNELS`).
+COLUMNS = ("time", *LINE_CHANNELS.recorded_names)
 
 
 @dataclass(frozen=True)
@@ -74,8 +74,7 @@ class Surge:
 
 def result_row(res: LineResult) -> list[float]:
     """One time-series row (see :data:`COLUMNS`) of a result."""
-    return [res.time, *res.positions[-1], *res.fairlead_force, res.fairlead_tension,
-            *res.anchor_force, res.anchor_tension, *res.tdp_position, res.tdp_tension]
+    return [res.time, *LINE_CHANNELS.recorded_values(res)]
 
 
 @dataclass

@@ -1,11 +1,11 @@
 """The FMI 2.0 co-simulation FMU (issue 4): model description, fmpy and libcosim runs.
 
 The FMU is built once per session (``build_fmu.build``) and driven through fmpy's
-``FMU2Slave`` in this process. Its outputs are checked against a direct
-:class:`~moorline.dynamics.LineSimulator` run with the same steps and the same fairlead path
-(``fmpy_runner.direct_run``: ``moorline_fmu_path.point_velocity``, which the FMU imports too).
-Both use the solver's defaults (the FMU's parameters start at them) unless a test says
-otherwise.
+``FMU2Slave`` in this process; the instances run the moorline copy bundled in the FMU
+(``moorline.fmu.bundle``). Its outputs are checked against the same computation made
+without the FMU (``moorline.fmu.host.path_reference``: the same engine, steps and input
+path), with the solver's defaults (the FMU's parameters start at them) unless a test says
+otherwise; the timing against the exact motion is in ``test_fmu_timing.py``.
 
 The lines and motions (moorline's ``Surge``, one-period ramp) are parametrisable:
 ``MOORLINE_FMU_CASE`` (default xiong2016-D), ``MOORLINE_FMU_OTHER_CASE`` (xiong2016-A, the
@@ -14,6 +14,7 @@ second instance), ``MOORLINE_FMU_SLOW`` ("12,100,20": amplitude m, period s, dur
 """
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import subprocess
@@ -35,20 +36,30 @@ from fmpy.fmi1 import FMICallException  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
 
 from moorline import solve_static  # noqa: E402
-from moorline.dynamics import LineSimulator  # noqa: E402
 from moorline.dynamics.simulator import (DEFAULT_DT_MAX, DEFAULT_RHO_INF,  # noqa: E402
                                          DEFAULT_SCHEME)
-from moorline.errors import ConvergenceError  # noqa: E402
+from moorline.fmu.host import (FmuFile, FmuInstance, FmuRunError,  # noqa: E402
+                               path_reference, run_fmu, run_series)
+from moorline.fmu.line import LINE_CHANNELS  # noqa: E402
 from moorline.io.config import load_config  # noqa: E402
 from moorline.prescribed import Surge  # noqa: E402
 from moorline.statics import TOLERANCE  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "fmu_src"))
-sys.path.insert(0, str(ROOT))
-import build_fmu  # noqa: E402
-from fmpy_runner import (INPUTS, OUTPUTS, FmpyLine, FmuFile, direct_run,  # noqa: E402
-                         fairlead_positions, outputs_of, run_fmu, run_series)
+_spec = importlib.util.spec_from_file_location("build_fmu", ROOT / "build_fmu.py")
+build_fmu = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(build_fmu)
+
+INPUTS = LINE_CHANNELS.position_names
+OUTPUTS = LINE_CHANNELS.output_names
+outputs_of = LINE_CHANNELS.output_values
+
+
+def fairlead_positions(surge: Surge, x0, times) -> np.ndarray:
+    """The exact positions (n, 3) [m] of ``surge.path(x0)`` at ``times`` [s]."""
+    path = surge.path(np.asarray(x0, dtype=float))
+    return np.array([path(float(t))[0] for t in times])
+
 
 DISCARD = 2
 KN = 1e3
@@ -115,9 +126,11 @@ def test_model_description_declares_the_interface(fmu):
     variables = {v.name: v for v in md.modelVariables}
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
     assert md.coSimulation.canHandleVariableCommunicationStepSize
-    assert {u.name for u in md.unitDefinitions} == {"N", "m", "s"}
+    assert {u.name for u in md.unitDefinitions} == {"N", "m", "s", "m/s"}
     for name in INPUTS:
         assert (variables[name].causality, variables[name].unit) == ("input", "m")
+        assert (variables[f"fairlead_v{name[-1]}"].causality,
+                variables[f"fairlead_v{name[-1]}"].unit) == ("input", "m/s")
     for name in OUTPUTS:
         unit = "m" if name in ("tdp_x", "tdp_y", "tdp_z") else "N"
         assert (variables[name].causality, variables[name].unit) == ("output", unit)
@@ -126,7 +139,8 @@ def test_model_description_declares_the_interface(fmu):
     for name, default in solver.items():      # the start values follow the solver's defaults
         assert float(variables[name].start) == default
     assert variables["scheme"].start == DEFAULT_SCHEME
-    for name in ("config", "dt_max", "scheme", "rho_inf", "newton_tolerance"):
+    assert variables["input_timing"].start == "standard"
+    for name in ("config", "dt_max", "scheme", "rho_inf", "newton_tolerance", "input_timing"):
         assert (variables[name].causality, variables[name].variability) == ("parameter",
                                                                               "fixed")
     assert all(v.description for v in md.modelVariables)
@@ -145,49 +159,49 @@ def test_fmu_bundles_moorline_and_its_requirements(fmu):
     assert module == "moorline_fmu_slave"
     assert {"resources/moorline/__init__.py", "resources/moorline/cases/xiong2016-A.toml",
             "resources/moorline/dynamics/simulator.py",
-            "resources/moorline_fmu_path.py"} <= names
+            "resources/moorline/fmu/bundle.py"} <= names
     assert not any("__pycache__" in n for n in names)
     assert "numpy" in requirements and "scipy" in requirements
 
 
 @pytest.mark.slow
-def test_fmu_runs_from_its_own_resources(fmu, tmp_path):
-    """In a fresh process where the installed moorline is hidden, the FMU's bundled copy
-    (resources/moorline) is the one that runs."""
+def test_bundled_code_runs_a_moving_fairlead_in_a_fresh_process(fmu, tmp_path):
+    """In a fresh process whose own moorline is imported and sabotaged (its solver raises),
+    ``simulate_fmu`` drives the fairlead along the surge: the FMU runs its bundled copy
+    (modules from its resources folder, under their own name) and matches the on-time
+    computation of this checkout to 1e-9 of each output's scale."""
+    times = uniform_times(0.1, 2.0)
+    positions = FAST.positions(x0_of(CASE), times)
+    signal = np.zeros(len(times), dtype=[("time", float)] + [(n, float) for n in INPUTS])
+    signal["time"] = times
+    for k, name in enumerate(INPUTS):
+        signal[name] = positions[:, k]
+    np.save(tmp_path / "signal.npy", signal)
     script = textwrap.dedent(f"""
-        import importlib.machinery, json, sys
+        import json, sys
+        import numpy as np
+        import moorline.dynamics.simulator as host
 
-        class OnlyBundledMoorline:
-            @staticmethod
-            def find_spec(name, path=None, target=None):
-                if name.split(".")[0] != "moorline":
-                    return None
-                spec = importlib.machinery.PathFinder.find_spec(name, path)
-                if spec is None or "resources" not in str(spec.origin):
-                    raise ImportError(f"{{name}} outside the FMU is hidden")
-                return spec
+        def sabotaged(*args, **kwargs):
+            raise RuntimeError("the host's moorline ran")
 
-        sys.meta_path.insert(0, OnlyBundledMoorline)
-        try:
-            import moorline
-            raise SystemExit("the installed moorline is not hidden")
-        except ImportError:
-            pass
+        host.LineSimulator.advance_path = sabotaged
         from fmpy import simulate_fmu
-        result = simulate_fmu({str(fmu.path)!r}, start_time=0.0, stop_time=0.5,
-                              step_size=0.1, output_interval=0.1,
-                              start_values={{"config": {CASE!r}, "dt_max": 0.1}},
-                              output=["fairlead_tension"])
-        print(json.dumps({{"moorline": sys.modules["moorline"].__file__,
-                          "tension": float(result["fairlead_tension"][-1])}}))
+        signal = np.load("signal.npy")
+        result = simulate_fmu({str(fmu.path)!r}, start_time=0.0, stop_time=2.0,
+                              step_size=0.1, output_interval=0.1, input=signal,
+                              start_values={{"config": {CASE!r}}}, output={list(OUTPUTS)!r})
+        bundled = [m.__file__ for k, m in sys.modules.items()
+                   if k.startswith("moorline_fmu_") and k.endswith("dynamics.simulator")]
+        print(json.dumps({{"files": bundled, "rows": [list(map(float, r))[1:]
+                                                      for r in result]}}))
     """)
     done = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, capture_output=True,
                           text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     report = json.loads(done.stdout.strip().splitlines()[-1])
-    assert "resources" in report["moorline"] and str(ROOT) not in report["moorline"]
-    static = solve_static(load_config(CASE))
-    assert report["tension"] == pytest.approx(static.fairlead_tension, rel=1e-6)
+    assert report["files"] and all("resources" in f for f in report["files"])
+    assert_close(np.array(report["rows"]), path_reference(CASE, times, positions), 1e-9)
 
 
 @pytest.mark.slow
@@ -209,7 +223,7 @@ def test_build_cli_with_a_config_file(tmp_path):
     assert variables["config"].start == "my_line.toml"
     assert float(variables["fairlead_x"].start) == pytest.approx(198.0)
     own = FmuFile.open(path)
-    line = FmpyLine(own)
+    line = FmuInstance(own)
     static = solve_static(load_config(line_file))
     np.testing.assert_allclose(line.outputs(), outputs_of(static), rtol=1e-12, atol=1e-9)
     line.close()
@@ -217,7 +231,7 @@ def test_build_cli_with_a_config_file(tmp_path):
 
 # ---------------------------------------------------------------- initialisation
 def test_outputs_valid_after_initialisation_at_the_config_fairlead(fmu):
-    line = FmpyLine(fmu, config=CASE)
+    line = FmuInstance(fmu, config=CASE)
     static = solve_static(load_config(CASE))
     np.testing.assert_allclose(line.outputs(), outputs_of(static), rtol=1e-12, atol=1e-9)
     assert line.slave.getReal([fmu.vr[n] for n in INPUTS]) == list(x0_of(CASE))
@@ -226,7 +240,7 @@ def test_outputs_valid_after_initialisation_at_the_config_fairlead(fmu):
 
 def test_initial_fairlead_is_the_inputs_at_the_end_of_initialisation(fmu):
     target = x0_of(CASE) + [1.5, 0.5, -1.0]
-    line = FmpyLine(fmu, config=CASE, inputs=target, initialise=False)
+    line = FmuInstance(fmu, config=CASE, inputs=target, initialise=False)
     during = line.outputs()               # asked for in initialisation mode
     line.slave.exitInitializationMode()
     static = solve_static(load_config(CASE), target)
@@ -242,7 +256,7 @@ def test_initial_fairlead_is_the_inputs_at_the_end_of_initialisation(fmu):
 ])
 def test_failed_initialisation_is_reported_and_steps_are_discarded(fmu, name, value, expected):
     params = {"config": CASE, name: value}
-    line = FmpyLine(fmu, **params)            # exitInitializationMode itself returns OK
+    line = FmuInstance(fmu, **params)            # exitInitializationMode itself returns OK
     assert "initialisation failed" in line.text() and expected in line.text()
     assert np.all(np.isnan(line.outputs()))
     with pytest.raises(FMICallException) as failure:
@@ -258,9 +272,9 @@ def test_failed_initialisation_is_reported_and_steps_are_discarded(fmu, name, va
     pytest.param(variable_times(SLOW.duration), id="variable-steps"),
     pytest.param(uniform_times(0.1, 3.0, start=50.0), id="start-50s"),
 ])
-def test_fmu_equals_direct_run(fmu, times):
+def test_fmu_equals_path_reference(fmu, times):
     positions = SLOW.positions(x0_of(CASE), times - times[0])
-    expected = direct_run(CASE, times, positions)
+    expected = path_reference(CASE, times, positions)
     actual = run_fmu(fmu, times, positions, config=CASE)
     assert_close(actual, expected, rel=1e-9)
 
@@ -271,11 +285,10 @@ def test_fmu_equals_direct_run(fmu, times):
 def test_solver_parameters_reach_the_solver(fmu, scheme):
     times = uniform_times(0.1, 3.0)
     positions = FAST.positions(x0_of(CASE), times)
-    solver = {("tolerance" if k == "newton_tolerance" else k): v for k, v in scheme.items()}
-    expected = direct_run(CASE, times, positions, **solver)
+    expected = path_reference(CASE, times, positions, **scheme)
     actual = run_fmu(fmu, times, positions, config=CASE, **scheme)
     assert_close(actual, expected, rel=1e-9)
-    assert not np.allclose(actual, direct_run(CASE, times, positions), rtol=1e-9)
+    assert not np.allclose(actual, path_reference(CASE, times, positions), rtol=1e-9)
 
 
 @pytest.mark.slow
@@ -296,11 +309,11 @@ def test_two_instances_with_different_configs_stay_independent(fmu):
     cases = (CASE, OTHER_CASE)
     paths = [SLOW.positions(x0_of(case), times) for case in cases]
     alone = [run_fmu(fmu, times, path, config=case) for case, path in zip(cases, paths)]
-    lines = [FmpyLine(fmu, f"line{i}", config=case) for i, case in enumerate(cases)]
+    lines = [FmuInstance(fmu, f"line{i}", config=case) for i, case in enumerate(cases)]
     together = [[line.outputs()] for line in lines]
     for k in range(1, len(times)):
         for line, path, rows in zip(lines, paths, together):
-            rows.append(line.step(times[k - 1], times[k] - times[k - 1], path[k]))
+            rows.append(line.step(times[k - 1], times[k] - times[k - 1], path[k - 1]))
     for line in lines:
         line.close()
     for rows, reference in zip(together, alone):
@@ -313,7 +326,7 @@ def test_get_set_and_serialised_state_repeat_the_run(fmu):
     times = uniform_times(0.1, 6.0)
     positions = SLOW.positions(x0_of(CASE), times)
     k1 = 30
-    line = FmpyLine(fmu, config=CASE)
+    line = FmuInstance(fmu, config=CASE)
     line.run(times[:k1 + 1], positions[:k1 + 1])
     at_t1 = line.outputs()
     state = line.slave.getFMUstate()
@@ -332,7 +345,7 @@ def test_get_set_and_serialised_state_repeat_the_run(fmu):
     line.close()
 
     # into a fresh instance with other parameters: the state brings its own line
-    fresh = FmpyLine(fmu, "fresh")
+    fresh = FmuInstance(fmu, "fresh")
     state = fresh.slave.deSerializeFMUstate(blob)
     fresh.slave.setFMUstate(state)
     np.testing.assert_array_equal(fresh.outputs(), at_t1)
@@ -344,11 +357,11 @@ def test_get_set_and_serialised_state_repeat_the_run(fmu):
 def test_garbage_state_bytes_are_refused_and_the_instance_goes_on(fmu):
     times = uniform_times(0.1, 1.0)
     positions = SLOW.positions(x0_of(CASE), times)
-    line = FmpyLine(fmu, config=CASE)
+    line = FmuInstance(fmu, config=CASE)
     state = line.slave.deSerializeFMUstate(b"not a state at all")
     line.slave.setFMUstate(state)
     assert "setFMUstate failed" in line.text()
-    assert_close(line.run(times, positions), direct_run(CASE, times, positions)[1:], 1e-9)
+    assert_close(line.run(times, positions), path_reference(CASE, times, positions)[1:], 1e-9)
     line.slave.freeFMUstate(state)
     line.close()
 
@@ -368,13 +381,13 @@ def far_away(config):
 def test_bad_input_is_discarded_and_a_restore_recovers(fmu, bad, expected):
     times = uniform_times(0.1, 2.0)
     positions = SLOW.positions(x0_of(CASE), times)
-    reference = direct_run(CASE, times, positions)
+    reference = path_reference(CASE, times, positions)
     k1 = 10
-    line = FmpyLine(fmu, config=CASE)
+    line = FmuInstance(fmu, config=CASE)
     line.run(times[:k1 + 1], positions[:k1 + 1])
     state = line.slave.getFMUstate()
     with pytest.raises(FMICallException) as failure:
-        line.step(times[k1], 0.1, bad(positions[k1 + 1]))
+        line.step(times[k1], 0.1, bad(positions[k1]))
     assert failure.value.status == DISCARD
     status, message = line.messages[-1]
     assert status == DISCARD and expected in message
@@ -387,7 +400,7 @@ def test_bad_input_is_discarded_and_a_restore_recovers(fmu, bad, expected):
 
 
 def test_out_of_reach_message_keeps_its_percent_sign(fmu):
-    line = FmpyLine(fmu, config=CASE)
+    line = FmuInstance(fmu, config=CASE)
     with pytest.raises(FMICallException):
         line.step(0.0, 0.1, far_away(CASE))
     assert "10% strain" in line.messages[-1][1]
@@ -395,28 +408,33 @@ def test_out_of_reach_message_keeps_its_percent_sign(fmu):
 
 
 def test_solver_failure_is_discarded_and_the_line_stays_usable(fmu, monkeypatch):
-    """A ConvergenceError inside doStep (injected: the FMU runs in this process)."""
+    """A ConvergenceError inside doStep (injected into the bundled copy the FMU runs in this
+    process)."""
     times = uniform_times(0.1, 1.0)
     positions = SLOW.positions(x0_of(CASE), times)
-    line = FmpyLine(fmu, config=CASE)
+    line = FmuInstance(fmu, config=CASE)
+    bundled = fmu.package()
+    assert bundled.__name__ != "moorline"
 
     def no_convergence(self, state, t1, path, *damping):
-        raise ConvergenceError(f"Newton did not converge at t = {t1:.6g} s (injected)",
-                               iterations=25, residual=1.0, time=t1)
+        raise bundled.errors.ConvergenceError(
+            f"Newton did not converge at t = {t1:.6g} s (injected)", iterations=25,
+            residual=1.0, time=t1)
 
-    monkeypatch.setattr(LineSimulator, "_newton_step", no_convergence)
+    monkeypatch.setattr(bundled.dynamics.simulator.LineSimulator, "_newton_step",
+                        no_convergence)
     with pytest.raises(FMICallException) as failure:
         line.step(0.0, 0.1, positions[1])
     assert failure.value.status == DISCARD
     assert "did not converge" in line.messages[-1][1]
     monkeypatch.undo()
     # the step is retried from the same communication point, as after fmi2Discard
-    assert_close(line.run(times, positions), direct_run(CASE, times, positions)[1:], 1e-9)
+    assert_close(line.run(times, positions), path_reference(CASE, times, positions)[1:], 1e-9)
     line.close()
 
 
 def test_step_from_another_time_is_discarded(fmu):
-    line = FmpyLine(fmu, config=CASE)
+    line = FmuInstance(fmu, config=CASE)
     line.step(0.0, 0.1, x0_of(CASE))
     with pytest.raises(FMICallException):
         line.step(5.0, 0.1, x0_of(CASE))
@@ -490,8 +508,11 @@ class MoorlineTestSineSource(Fmi2Slave):
 @pytest.mark.slow
 def test_libcosim_runs_the_fmu_driven_by_a_sine_source(fmu, tmp_path):
     """libcosim (fixed step 0.1 s) with a pythonfmu sine source connected to the fairlead.
-    libcosim hands each step's output to the inputs of the next step, so the line sees the
-    source one step late; the fmpy run it must match does the same."""
+    libcosim sets each step's inputs to the source's values at the step's start, the FMI
+    standard timing: the line must match the on-time computation (the exact positions at
+    the communication points through the same input path) to 1e-6 of the peak; the same
+    computation fed one step late differs from it by more than 100 times that (asserted),
+    so this test tells an on-time FMU from one that lags a step."""
     cosim = require("libcosimpy.CosimExecution")   # loads its native libcosimc on import
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
@@ -530,7 +551,11 @@ def test_libcosim_runs_the_fmu_driven_by_a_sine_source(fmu, tmp_path):
 
     times = uniform_times(step, SLOW.duration)
     positions = SLOW.positions(x0, times)
-    late = np.vstack([positions[:1], positions[:-1]])       # one step behind
-    reference = run_fmu(fmu, times, late, config=CASE)[1:, OUTPUTS.index(
-        "fairlead_tension")]
-    assert np.max(np.abs(np.array(tension) / reference - 1.0)) < 5e-3
+    tension_at = OUTPUTS.index("fairlead_tension")
+    on_time = path_reference(CASE, times, positions)[1:, tension_at]
+    late = path_reference(CASE, times, np.vstack([positions[:1], positions[:-1]]))[
+        1:, tension_at]
+    scale = np.max(np.abs(on_time))
+    tolerance = 1e-6
+    assert np.max(np.abs(late - on_time)) / scale > 100 * tolerance
+    assert np.max(np.abs(np.array(tension) - on_time)) / scale < tolerance

@@ -87,7 +87,8 @@ _MOORDYN_SUFFIXES = (".dat", ".txt")
 
 
 def _cases_folder() -> Traversable:
-    return files("moorline") / "cases"
+    # this copy's own package (an FMU loads its bundled copy under another name)
+    return files(__name__.split(".")[0]) / "cases"
 
 
 def bundled_cases() -> list[tuple[str, str]]:

@@ -1,12 +1,13 @@
 """Demo: build MooringLine.fmu and run it through fmpy on the paper's wave-frequency surge.
 
-    python fmu_src/demo.py [--config xiong2016-A] [--amplitude 6] [--period 10]
+    python examples/fmu_demo.py [--config xiong2016-A] [--amplitude 6] [--period 10]
                            [--periods 5] [--step 0.1] [--dt-max S] [--fmu FILE]
                            [--out build/demo]
 
 The fairlead is forced as in Section 5.2 of Xiong, Yang & Zhao (2016),
 x(t) = x0 + r(t) a sin(2 pi t / T) with the one-period smooth ramp of
-``moorline.prescribed.Surge``, and the FMU is stepped by fmpy at fixed communication steps.
+``moorline.prescribed.Surge``, and the FMU is stepped by fmpy at fixed communication steps
+with the FMI standard input timing (the position at the start of each step).
 Prints the statistics over the last period as ``moorline simulate`` does, and writes the time
 series ``fmu_demo.csv`` (moorline's columns, SI units) and the Fig. 14/15 panels
 ``fmu_demo.png`` into ``--out``. A step the FMU discards (solver failure) ends the run early;
@@ -15,19 +16,18 @@ what was computed is kept, and the exit status is 1.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import sys
 from pathlib import Path
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE))
-sys.path.insert(0, str(HERE.parent))
+from moorline.fmu.host import FmuFile, run_series
+from moorline.io.config import load_config
+from moorline.plots import plot_time_series
+from moorline.prescribed import Surge, stats_table
 
-from fmpy_runner import FmuFile, fairlead_positions, run_series  # noqa: E402
-from moorline.io.config import load_config  # noqa: E402
-from moorline.plots import plot_time_series  # noqa: E402
-from moorline.prescribed import Surge, stats_table  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 #: Section 5.2 of the paper, 6 m / 10 s surge, Case A.
 PAPER_CASE_A = {"max fairlead tension": "5604.3 kN", "TDP x": "6.7 to 15.4 m"}
@@ -51,7 +51,9 @@ def open_fmu(path: str | None, out: Path) -> FmuFile:
     """The FMU at ``path``, or one built into ``out``."""
     if path:
         return FmuFile.open(path)
-    import build_fmu
+    spec = importlib.util.spec_from_file_location("build_fmu", ROOT / "build_fmu.py")
+    build_fmu = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(build_fmu)
     built = build_fmu.build("xiong2016-A", out)
     print(f"built {built}")
     return FmuFile.open(built)
@@ -66,9 +68,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.dt_max is not None:
         params["dt_max"] = args.dt_max
     times = args.step * np.arange(int(round(args.periods * args.period / args.step)) + 1)
-    x0 = load_config(args.config).fairlead
-    series, error = run_series(fmu, times, fairlead_positions(
-        Surge(args.amplitude, args.period), x0, times), **params)
+    path = Surge(args.amplitude, args.period).path(load_config(args.config).fairlead)
+    positions = np.array([path(float(t))[0] for t in times])
+    series, error = run_series(fmu, times, positions, **params)
 
     title = f"{args.config}: a = {args.amplitude:g} m, T = {args.period:g} s (FMU)"
     dt_max = float(params.get("dt_max", fmu.start("dt_max")))

@@ -1,0 +1,129 @@
+"""Declared channel tables: each FMU variable, CSV column and harness column declared once.
+
+A :class:`Channel` is a real-valued signal with its name, unit, description, causality and,
+for outputs, how it is read from a result object. A :class:`ChannelTable` is the ordered
+tuple of a model's channels; the FMU adapter (:mod:`moorline.fmu.adapter`) registers its
+variables from it, the time-series CSV writes its columns from it and the fmpy harness
+(:mod:`moorline.fmu.host`) gets and sets values by its names. A :class:`Parameter` is a
+fixed FMU parameter (a Real or a String) with its default.
+
+Nothing here imports pythonfmu or the solver: the core (``moorline.prescribed``) uses the
+tables too.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable, Iterable
+
+import numpy as np
+
+INPUT = "input"
+OUTPUT = "output"
+
+
+@dataclass(frozen=True)
+class Channel:
+    """One real-valued signal.
+
+    Attributes
+    ----------
+    name : str  variable and column name.
+    unit : str  SI unit ("m", "N", "m/s", ...).
+    description : str  one line, without the unit.
+    causality : str  "input" (set by the master) or "output" (read from a result).
+    read : callable(result) -> float, optional  how the value is read from a result: required
+        for an output; for an input, where the model actually is (the recorded column).
+    derivative_of : str, optional  for a velocity input: the name of the position input it
+        is the time derivative of (used only when the master connects it).
+    """
+
+    name: str
+    unit: str
+    description: str
+    causality: str = OUTPUT
+    read: Callable[[Any], float] | None = None
+    derivative_of: str | None = None
+
+    def __post_init__(self):
+        if self.causality not in (INPUT, OUTPUT):
+            raise ValueError(f"channel {self.name}: causality {self.causality!r} is not "
+                             f"'input' or 'output'")
+        if self.causality == OUTPUT and self.read is None:
+            raise ValueError(f"output channel {self.name} needs a read function")
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A fixed FMU parameter: ``kind`` is float (an FMI Real) or str (an FMI String)."""
+
+    name: str
+    kind: type
+    description: str
+    default: Any
+    unit: str | None = None
+
+
+class ChannelTable:
+    """An ordered, immutable table of channels.
+
+    Parameters
+    ----------
+    channels : iterable of Channel  unique names; inputs and outputs in any order.
+    """
+
+    def __init__(self, channels: Iterable[Channel]):
+        self.channels: tuple[Channel, ...] = tuple(channels)
+        names = [c.name for c in self.channels]
+        if len(set(names)) != len(names):
+            raise ValueError(f"duplicate channel names in {names}")
+        self.names: tuple[str, ...] = tuple(names)
+        self.inputs: tuple[Channel, ...] = tuple(c for c in self.channels
+                                                 if c.causality == INPUT)
+        self.outputs: tuple[Channel, ...] = tuple(c for c in self.channels
+                                                  if c.causality == OUTPUT)
+        #: position inputs (the path the FMU follows) and their optional velocity inputs
+        self.positions: tuple[Channel, ...] = tuple(c for c in self.inputs
+                                                    if c.derivative_of is None)
+        by_position = {c.derivative_of: c for c in self.inputs if c.derivative_of}
+        unknown = set(by_position) - {c.name for c in self.positions}
+        if unknown:
+            raise ValueError(f"velocity inputs of unknown positions: {sorted(unknown)}")
+        self.velocities: tuple[Channel | None, ...] = tuple(by_position.get(c.name)
+                                                            for c in self.positions)
+        #: the channels a result has a value for: the time-series columns after ``time``
+        self.recorded: tuple[Channel, ...] = tuple(c for c in self.channels if c.read)
+        self._read_outputs = tuple(c.read for c in self.outputs)
+        self._read_recorded = tuple(c.read for c in self.recorded)
+
+    def __iter__(self):
+        return iter(self.channels)
+
+    def __len__(self) -> int:
+        return len(self.channels)
+
+    def __getitem__(self, name: str) -> Channel:
+        return self.channels[self.names.index(name)]
+
+    @property
+    def output_names(self) -> tuple[str, ...]:
+        return tuple(c.name for c in self.outputs)
+
+    @property
+    def position_names(self) -> tuple[str, ...]:
+        return tuple(c.name for c in self.positions)
+
+    @property
+    def recorded_names(self) -> tuple[str, ...]:
+        return tuple(c.name for c in self.recorded)
+
+    def output_values(self, result) -> np.ndarray:
+        """The outputs of ``result``, in table order [SI]."""
+        return np.array([read(result) for read in self._read_outputs], dtype=float)
+
+    def recorded_values(self, result) -> list[float]:
+        """The :attr:`recorded` channels of ``result`` (a time-series row after its time)."""
+        return [float(read(result)) for read in self._read_recorded]
+
+    def subset(self, names: Iterable[str]) -> "ChannelTable":
+        """The channels named, in the order given."""
+        return ChannelTable(self[name] for name in names)

@@ -1,0 +1,138 @@
+"""The declarations of MooringLine.fmu: its channels, its parameters and its engine.
+
+:data:`LINE_CHANNELS` is the one table of the line's signals: the FMU's inputs (fairlead
+position, optional fairlead velocity) and outputs, and the time-series columns after
+``time`` (:data:`moorline.prescribed.COLUMNS`). :class:`LineEngine` is what the generic
+adapter (:mod:`moorline.fmu.adapter`) drives: a :class:`~moorline.dynamics.LineSimulator`
+built from the parameters. The FMU class itself is
+``fmu_src/moorline_fmu_slave.py``'s ``MooringLine``, a three-line declaration over these.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .channels import INPUT, Channel, ChannelTable, Parameter
+
+
+def _fairlead(k):
+    return lambda r: r.positions[-1][k]
+
+
+def _force(name, k):
+    return lambda r: getattr(r, name)[k]
+
+
+def _attr(name):
+    return lambda r: getattr(r, name)
+
+
+_AXES = "xyz"
+_GLOBAL = "(global axes; z = 0 at still water, z up)"
+
+LINE_CHANNELS = ChannelTable([
+    *(Channel(f"fairlead_{a}", "m", f"fairlead position {a} {_GLOBAL}", INPUT, _fairlead(k))
+      for k, a in enumerate(_AXES)),
+    *(Channel(f"fairlead_v{a}", "m/s", f"fairlead velocity {a} (optional: used when "
+              f"connected; otherwise taken from the positions)", INPUT,
+              derivative_of=f"fairlead_{a}") for a in _AXES),
+    *(Channel(f"fairlead_f{a}", "N", f"force of the line on the fairlead, {a} {_GLOBAL}",
+              read=_force("fairlead_force", k)) for k, a in enumerate(_AXES)),
+    Channel("fairlead_tension", "N", "magnitude of the fairlead force",
+            read=_attr("fairlead_tension")),
+    *(Channel(f"anchor_f{a}", "N", f"force of the line on the padeye, {a} {_GLOBAL}",
+              read=_force("anchor_force", k)) for k, a in enumerate(_AXES)),
+    Channel("anchor_tension", "N", "magnitude of the padeye force",
+            read=_attr("anchor_tension")),
+    Channel("tdp_x", "m", "touchdown point (mudline crossing nearest the fairlead), x",
+            read=_force("tdp_position", 0)),
+    Channel("tdp_y", "m", "touchdown point, y", read=_force("tdp_position", 1)),
+    Channel("tdp_z", "m", "touchdown point, z (the mudline; the padeye when the line never "
+            "touches)", read=_force("tdp_position", 2)),
+    Channel("tdp_tension", "N", "tension of the line at the touchdown point",
+            read=_attr("tdp_tension")),
+])
+
+
+def line_parameters() -> tuple[Parameter, ...]:
+    """The FMU's parameters, their defaults from the solver's own (one source of truth)."""
+    from ..dynamics.simulator import DEFAULT_DT_MAX, DEFAULT_RHO_INF, DEFAULT_SCHEME
+    from ..statics import TOLERANCE
+
+    return (
+        Parameter("config", str, "line configuration: a bundled case name (xiong2016-A..D), "
+                  "a config file bundled at build time, or a path to a .toml file",
+                  "xiong2016-A"),
+        Parameter("dt_max", float, "longest internal time step of the integrator",
+                  float(DEFAULT_DT_MAX), "s"),
+        Parameter("scheme", str, "time integration: newmark (average acceleration) or "
+                  "generalized-alpha", str(DEFAULT_SCHEME)),
+        Parameter("rho_inf", float, "generalized-alpha spectral radius at infinite "
+                  "frequency, in [0, 1] (1: no numerical damping)", float(DEFAULT_RHO_INF)),
+        Parameter("newton_tolerance", float, "Newton convergence: largest nodal residual "
+                  "over the largest segment tension, in (0, 1)", float(TOLERANCE)),
+    )
+
+
+class LineEngine:
+    """One line's solver behind the adapter (see :class:`moorline.fmu.adapter.Engine`).
+
+    Parameters
+    ----------
+    params : dict  the values of :func:`line_parameters`.
+    model : LineModel  the line (resolved from ``params["config"]`` by the adapter).
+    """
+
+    channels = LINE_CHANNELS
+    parameters = staticmethod(line_parameters)
+
+    def __init__(self, params: dict, model):
+        from ..dynamics import LineSimulator
+
+        self.sim = LineSimulator(model, dt_max=params["dt_max"], scheme=params["scheme"],
+                                 rho_inf=params["rho_inf"],
+                                 tolerance=params["newton_tolerance"])
+
+    @staticmethod
+    def load_model(source):
+        """The line of a bundled case name or a config file (ConfigError otherwise)."""
+        from ..io.config import load_config
+        return load_config(source)
+
+    @staticmethod
+    def default_inputs(model) -> np.ndarray:
+        """The position inputs' start values [m]: the config's fairlead."""
+        return np.asarray(model.fairlead, dtype=float).copy()
+
+    @property
+    def time(self) -> float:
+        return self.sim.state.time
+
+    def initialise(self, positions: np.ndarray, time: float):
+        return self.sim.initialise(positions, time=time)
+
+    def check_inputs(self, positions: np.ndarray) -> None:
+        """Raise ConfigError when the fairlead is out of the line's reach."""
+        self.sim.model.check_fairlead(positions, "fairlead")
+
+    def advance(self, time: float, positions: np.ndarray, velocities: np.ndarray):
+        return self.sim.advance(time, positions, velocity=velocities)
+
+    def retime(self, time: float) -> None:
+        state = self.sim.get_state()
+        state.time = time
+        self.sim.set_state(state)
+
+    def get_state(self):
+        return self.sim.get_state()
+
+    def set_state(self, state):
+        return self.sim.set_state(state)
+
+    @staticmethod
+    def state_to_bytes(state) -> bytes:
+        return state.to_bytes()
+
+    @staticmethod
+    def state_from_bytes(data: bytes):
+        from ..dynamics import SimulatorState
+        return SimulatorState.from_bytes(data)

@@ -1,0 +1,149 @@
+"""Input timing: where the FMU's position inputs go over one communication step.
+
+An FMI 2.0 master sets the inputs, then calls ``doStep(t, h)``. The FMU needs the path of
+its position inputs over [t, t + h]; this module gives the path's end (position and
+velocity at t + h) from the master's past values, for the two timings of the parameter
+``input_timing``:
+
+``"standard"`` (default, FMI 2.0): the inputs set before ``doStep(t, h)`` are the values at
+    t. The end point is extrapolated causally: the quadratic through the last three
+    communication points (any spacing), evaluated with its slope at t + h
+    (:func:`extrapolate`); a straight line with two points, a constant with one. When the
+    master also connects the velocity inputs, the extrapolation is
+    p + v h + a h^2 / 2 with a from the last two velocities. The model moves from where it is
+    now with its present velocity to that end point along a cubic Hermite curve: the path is
+    C1 (no jump in position or velocity), and its distance from the master's values is the
+    extrapolation error, about h^3 |p'''| (no drift: each step aims at the extrapolation of
+    the master's own values, not of the model's path).
+``"end_of_step"``: the inputs set before ``doStep(t, h)`` are the values at t + h (masters
+    that pass the next step's positions). The end velocity is the slope at t + h of the
+    quadratic through the last three points (:func:`point_velocity`).
+
+Measured figures for both are in the README's FMU section.
+"""
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+STANDARD = "standard"
+END_OF_STEP = "end_of_step"
+TIMINGS = (STANDARD, END_OF_STEP)
+#: Communication points a history keeps: three define a quadratic.
+HISTORY = 3
+#: Times closer than this [s] are the same communication point (a retried step).
+SAME_TIME = 1e-12
+
+
+def _lagrange(times: Sequence[float], points: Sequence, t: float):
+    """Value and slope at ``t`` of the polynomial through the last (up to) three points."""
+    ts = [float(v) for v in times[-HISTORY:]]
+    ps = [np.asarray(v, dtype=float) for v in points[-HISTORY:]]
+    if len(ts) != len(ps) or not ts:
+        raise ValueError(f"{len(ts)} times but {len(ps)} points")
+    if len(ts) == 1:
+        return ps[0].copy(), np.zeros_like(ps[0])
+    if len(ts) == 2:
+        slope = (ps[1] - ps[0]) / (ts[1] - ts[0])
+        return ps[1] + slope * (t - ts[1]), slope
+    t0, t1, t2 = ts
+    value = (ps[0] * ((t - t1) * (t - t2)) / ((t0 - t1) * (t0 - t2))
+             + ps[1] * ((t - t0) * (t - t2)) / ((t1 - t0) * (t1 - t2))
+             + ps[2] * ((t - t0) * (t - t1)) / ((t2 - t0) * (t2 - t1)))
+    slope = (ps[0] * (2 * t - t1 - t2) / ((t0 - t1) * (t0 - t2))
+             + ps[1] * (2 * t - t0 - t2) / ((t1 - t0) * (t1 - t2))
+             + ps[2] * (2 * t - t0 - t1) / ((t2 - t0) * (t2 - t1)))
+    return value, slope
+
+
+def point_velocity(times: Sequence[float], points: Sequence) -> np.ndarray:
+    """Velocity at the newest of the last (up to) three points.
+
+    Parameters
+    ----------
+    times : sequence of float  [s]  increasing, oldest first; only the last three are used.
+    points : sequence of array_like  [m]  positions at ``times``.
+
+    Returns
+    -------
+    ndarray  [m/s]  zero for a single point, the chord velocity for two, the slope of the
+    quadratic through the last three at the newest time otherwise (exact for a quadratic).
+    """
+    return _lagrange(times, points, float(times[-1]))[1]
+
+
+def extrapolate(times: Sequence[float], points: Sequence, t: float):
+    """Position and velocity at ``t`` of the quadratic through the last three points.
+
+    Returns
+    -------
+    (ndarray, ndarray)  [m], [m/s]; a straight line through two points, a constant for one.
+    """
+    return _lagrange(times, points, float(t))
+
+
+class InputHistory:
+    """The master's last position (and velocity) inputs at the communication points.
+
+    Parameters
+    ----------
+    timing : "standard" or "end_of_step" (see the module).
+    """
+
+    def __init__(self, timing: str = STANDARD):
+        if timing not in TIMINGS:
+            raise ValueError(f"input_timing {timing!r} is not one of {TIMINGS}")
+        self.timing = timing
+        self.entries: list[tuple[float, list[float], list[float] | None]] = []
+        #: a step was committed since :meth:`start`
+        self.stepped = False
+
+    def start(self, time: float, position) -> None:
+        """The initial point: the model at rest at ``position`` at ``time``."""
+        self.entries = [(float(time), [float(v) for v in position], None)]
+        self.stepped = False
+
+    def retime(self, time: float) -> None:
+        """Move a history of one point (nothing stepped yet) to another start time."""
+        _, p, v = self.entries[-1]
+        self.entries = [(float(time), p, v)]
+
+    def step_end(self, t0: float, h: float, position, velocity=None):
+        """The path's end for ``doStep(t0, h)`` with the inputs ``position`` (and
+        ``velocity``, when the master sets it), and the history to keep if the step succeeds.
+
+        Returns
+        -------
+        target : ndarray  [m]  where the model is to be at t0 + h.
+        velocity : ndarray  [m/s]  its velocity there.
+        entries : list  the history after the step (give it to :meth:`commit`).
+        """
+        p = [float(c) for c in position]
+        v = None if velocity is None else [float(c) for c in velocity]
+        t1 = t0 + h
+        if self.timing == END_OF_STEP:
+            kept = [e for e in self.entries if e[0] < t1 - SAME_TIME]
+            entries = (kept + [(t1, p, v)])[-HISTORY:]
+            if v is not None:
+                return np.array(p), np.array(v), entries
+            return np.array(p), point_velocity([e[0] for e in entries],
+                                               [e[1] for e in entries]), entries
+        kept = [e for e in self.entries if e[0] < t0 - SAME_TIME]
+        entries = (kept + [(t0, p, v)])[-HISTORY:]
+        if v is None:
+            target, end_velocity = extrapolate([e[0] for e in entries],
+                                               [e[1] for e in entries], t1)
+            return target, end_velocity, entries
+        previous = entries[-2] if len(entries) > 1 and entries[-2][2] is not None else None
+        v_now = np.array(v)
+        if previous is None:
+            acceleration = np.zeros_like(v_now)
+        else:
+            acceleration = (v_now - np.array(previous[2])) / (t0 - previous[0])
+        return (np.array(p) + v_now * h + 0.5 * acceleration * h * h,
+                v_now + acceleration * h, entries)
+
+    def commit(self, entries, stepped: bool = True) -> None:
+        self.entries = list(entries)
+        self.stepped = stepped
