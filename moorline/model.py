@@ -118,6 +118,7 @@ class Section:
     can, cat : float  normal and tangential added-mass coefficients (Eq. 6-7).
     segment_length : float  [m]  longest segment used to mesh this section.
     axial_damping : float  [N s]  structural damping c (tension c * strain rate), default 0.
+    breaking_load : float or None  [N]  minimum breaking load, for utilisation checks only.
     name : str  label used in tables.
 
     Raises
@@ -139,6 +140,7 @@ class Section:
     cat: float = 0.0
     segment_length: float = 10.0
     axial_damping: float = 0.0
+    breaking_load: float | None = None
     name: str = ""
 
     def __post_init__(self) -> None:
@@ -146,6 +148,8 @@ class Section:
             _set(self, name, _positive(name, getattr(self, name)))
         for name in ("cdn", "cdt", "can", "cat", "axial_damping"):
             _set(self, name, _positive(name, getattr(self, name), allow_zero=True))
+        if self.breaking_load is not None:
+            _set(self, "breaking_load", _positive("breaking_load", self.breaking_load))
         if (self.dry_mass is None) == (self.wet_mass is None):
             raise ConfigError("dry_mass", self.dry_mass,
                               "give exactly one of dry_mass and wet_mass [kg/m]")

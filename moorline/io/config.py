@@ -50,6 +50,7 @@ the wrong type raises :class:`~moorline.errors.ConfigError` naming the dotted fi
     cat = 0.0                             # tangential added-mass coefficient
     segment_length = 10.0                 # longest segment [m]
     axial_damping = 0.0                   # [N s]
+    breaking_load = 1.5e7                 # optional, minimum breaking load [N] (utilisation)
 
 Omitted optional keys take the defaults of the :mod:`moorline.model` dataclasses.
 """
@@ -81,7 +82,7 @@ _SEABED = ("stiffness", "damping")
 _MESH = ("fine_length", "fine_segment_length")
 _POINT = ("position",)
 _SECTION = ("name", "length", "diameter", "axial_stiffness", "dry_mass", "wet_mass", "cdn",
-            "cdt", "can", "cat", "segment_length", "axial_damping")
+            "cdt", "can", "cat", "segment_length", "axial_damping", "breaking_load")
 _SECTION_REQUIRED = ("length", "diameter", "axial_stiffness")
 _MOORDYN_SUFFIXES = (".dat", ".txt")
 

@@ -1,0 +1,114 @@
+"""Rigid-body kinematics of the vessel: pose, rotation matrix and its derivatives.
+
+A pose is ``(x, y, z, roll, pitch, yaw)`` [m, m, m, rad, rad, rad]: the position of the
+vessel's reference point in the global frame (z up, z = 0 at still water) and three Euler
+angles. A point fixed in the body at body coordinates ``b`` (relative to the reference
+point) is at ``p = r + R(roll, pitch, yaw) b``. Two Euler sequences are offered:
+
+- ``"zyx"`` (default, the marine yaw-pitch-roll sequence): ``R = Rz(yaw) Ry(pitch)
+  Rx(roll)``, i.e. yaw about the global z, then pitch about the once-rotated y, then roll
+  about the body x (MoorPy's ``rotationMatrix``, OrcaFlex, SIMA);
+- ``"xyz"`` (MoorDyn v2's body orientation): ``R = Rx(roll) Ry(pitch) Rz(yaw)``.
+
+Both agree to first order in the angles. The 6x6 stiffness is taken with respect to these
+angles, so at a pose with large angles it depends on the sequence.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ConfigError
+
+#: Euler sequences: the axis (0 = x roll, 1 = y pitch, 2 = z yaw) of each factor of R, left
+#: to right.
+EULER_ORDERS = {"zyx": (2, 1, 0), "xyz": (0, 1, 2)}
+DEFAULT_ORDER = "zyx"
+
+
+def check_order(order: str) -> str:
+    """Validate an Euler sequence name (``"zyx"`` or ``"xyz"``)."""
+    if order not in EULER_ORDERS:
+        raise ConfigError("euler_order", order, f"must be one of {', '.join(EULER_ORDERS)}")
+    return order
+
+
+def check_pose(pose, name: str = "pose") -> np.ndarray:
+    """A pose as a float array (6,) [m, rad]; ConfigError unless six finite numbers."""
+    try:
+        arr = np.asarray(pose, dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(name, pose, "must be six numbers x y z [m] roll pitch yaw [rad]") \
+            from None
+    if arr.shape != (6,) or not np.all(np.isfinite(arr)):
+        raise ConfigError(name, pose if arr.shape != (6,) else arr.tolist(),
+                          "must be six finite numbers x y z [m] roll pitch yaw [rad]")
+    return arr
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    """The cross-product matrix: ``skew(a) @ b == np.cross(a, b)``."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def _elementary(axis: int, angle: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rotation about one axis and its first and second derivatives in the angle."""
+    c, s = np.cos(angle), np.sin(angle)
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    rot, d1, d2 = np.zeros((3, 3)), np.zeros((3, 3)), np.zeros((3, 3))
+    rot[axis, axis] = 1.0
+    rot[i, i], rot[i, j], rot[j, i], rot[j, j] = c, -s, s, c
+    d1[i, i], d1[i, j], d1[j, i], d1[j, j] = -s, -c, c, -s
+    d2[i, i], d2[i, j], d2[j, i], d2[j, j] = -c, s, -s, -c
+    return rot, d1, d2
+
+
+def rotation(angles, order: str = DEFAULT_ORDER) -> np.ndarray:
+    """Rotation matrix R (3, 3) of ``angles`` = (roll, pitch, yaw) [rad] (body to global)."""
+    return rotation_derivatives(angles, order, second=False)[0]
+
+
+def rotation_derivatives(angles, order: str = DEFAULT_ORDER, *, second: bool = True
+                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """R, its derivatives ``dR[k] = dR/d angle_k`` (3, 3, 3) and, when ``second``, the
+    second derivatives ``d2R[j, k]`` (3, 3, 3, 3); angles are (roll, pitch, yaw) [rad]."""
+    angles = np.asarray(angles, dtype=float)
+    axes = EULER_ORDERS[check_order(order)]
+    factors = [_elementary(axis, angles[axis]) for axis in axes]
+
+    def product(derivative_of: dict[int, int]) -> np.ndarray:
+        out = np.eye(3)
+        for slot, axis in enumerate(axes):
+            out = out @ factors[slot][derivative_of.get(axis, 0)]
+        return out
+
+    rot = product({})
+    d1 = np.array([product({k: 1}) for k in range(3)])
+    d2 = None
+    if second:
+        d2 = np.array([[product({j: 2} if j == k else {j: 1, k: 1}) for k in range(3)]
+                       for j in range(3)])
+    return rot, d1, d2
+
+
+def body_points(pose, points: np.ndarray, order: str = DEFAULT_ORDER) -> np.ndarray:
+    """Global positions (n, 3) [m] of body points ``points`` (n, 3) at ``pose``."""
+    pose = np.asarray(pose, dtype=float)
+    return pose[:3] + points @ rotation(pose[3:], order).T
+
+
+def body_point_motion(pose, rate, acceleration, points: np.ndarray,
+                      order: str = DEFAULT_ORDER
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Positions, velocities and accelerations (n, 3) of body points at ``pose`` given the
+    pose's time derivatives ``rate`` and ``acceleration`` (6,) [m/s, rad/s; m/s^2, rad/s^2].
+
+    ``p = r + R b``, ``dp/dt = dr/dt + sum_k (dR/dtheta_k b) dtheta_k/dt``, and the second
+    derivative with the second derivatives of R (exact for the Euler-angle rates).
+    """
+    pose, rate, acc = (np.asarray(v, dtype=float) for v in (pose, rate, acceleration))
+    rot, d1, d2 = rotation_derivatives(pose[3:], order)
+    omega, alpha = rate[3:], acc[3:]
+    r_dot = np.einsum("k,kij->ij", omega, d1)
+    r_ddot = np.einsum("k,kij->ij", alpha, d1) + np.einsum("j,k,jkab->ab", omega, omega, d2)
+    return (pose[:3] + points @ rot.T, rate[:3] + points @ r_dot.T,
+            acc[:3] + points @ r_ddot.T)

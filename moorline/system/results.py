@@ -1,0 +1,150 @@
+"""What the statics of a mooring system report: per line, and for the vessel."""
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..mesh import Mesh
+from ..model import LineModel
+from ..results import LineResult
+from .kinematics import rotation
+
+
+@dataclass(frozen=True)
+class LineReport:
+    """One line of a solved system.
+
+    Attributes
+    ----------
+    name : str
+    result : LineResult  the line's full solution (node positions, segment tensions, ...).
+    fairlead_force : ndarray (3,)  [N]  force of the line on the vessel at the fairlead.
+    anchor_force : ndarray (3,)  [N]  force of the line on the padeye.
+    uplift_angle : float  [rad]  angle of the anchor force above the horizontal (positive
+        when the line pulls the padeye up).
+    length_on_seabed : float  [m]  stretched length of line lying on the mudline: the arc
+        from the padeye to the touchdown point less the embedded length.
+    embedded_length : float  [m]  stretched length below the mudline (zero without soil).
+    tdp : ndarray (3,)  [m]  touchdown point (:func:`moorline.results.touchdown`).
+    section_tension : tuple of float  [N]  largest segment tension of each section.
+    utilisation : tuple of (float or None)  that tension over the section's
+        ``breaking_load``; None where the section has none.
+    """
+
+    name: str
+    result: LineResult
+    fairlead_force: np.ndarray
+    anchor_force: np.ndarray
+    uplift_angle: float
+    length_on_seabed: float
+    embedded_length: float
+    tdp: np.ndarray
+    section_tension: tuple[float, ...]
+    utilisation: tuple[float | None, ...]
+
+    @property
+    def fairlead_tension(self) -> float:
+        """[N]"""
+        return float(np.linalg.norm(self.fairlead_force))
+
+    @property
+    def anchor_tension(self) -> float:
+        """[N]"""
+        return float(np.linalg.norm(self.anchor_force))
+
+    def to_dict(self) -> dict:
+        """JSON-ready summary in SI units."""
+        return {"name": self.name, "fairlead_position": self.result.positions[-1].tolist(),
+                "fairlead_force": self.fairlead_force.tolist(),
+                "fairlead_tension": self.fairlead_tension,
+                "anchor_force": self.anchor_force.tolist(),
+                "anchor_tension": self.anchor_tension, "uplift_angle": self.uplift_angle,
+                "tdp": self.tdp.tolist(), "length_on_seabed": self.length_on_seabed,
+                "embedded_length": self.embedded_length,
+                "section_tension": list(self.section_tension),
+                "utilisation": list(self.utilisation)}
+
+
+def line_report(name: str, model: LineModel, mesh: Mesh, result: LineResult) -> LineReport:
+    """Summarise one solved line; warns when a section's utilisation exceeds 1."""
+    anchor = result.anchor_force
+    uplift = math.atan2(float(anchor[2]), float(np.hypot(anchor[0], anchor[1])))
+    tension = np.asarray(result.segment_tension)
+    section_tension, utilisation = [], []
+    for k, section in enumerate(model.sections):
+        peak = float(tension[mesh.section == k].max())
+        section_tension.append(peak)
+        if section.breaking_load is None:
+            utilisation.append(None)
+            continue
+        utilisation.append(peak / section.breaking_load)
+        if peak > section.breaking_load:
+            warnings.warn(f"{name}: section {k} ({section.name or 'unnamed'}) carries "
+                          f"{peak / 1e3:.1f} kN, above its breaking load "
+                          f"{section.breaking_load / 1e3:.1f} kN (utilisation "
+                          f"{utilisation[-1]:.2f})", stacklevel=3)
+    return LineReport(name=name, result=result, fairlead_force=result.fairlead_force.copy(),
+                      anchor_force=anchor.copy(), uplift_angle=uplift,
+                      length_on_seabed=max(0.0, _arc_to_tdp(result.positions,
+                                                            model.environment.mudline)
+                                           - result.embedded_length),
+                      embedded_length=float(result.embedded_length),
+                      tdp=result.tdp_position.copy(), section_tension=tuple(section_tension),
+                      utilisation=tuple(utilisation))
+
+
+def _arc_to_tdp(positions: np.ndarray, mudline: float) -> float:
+    """Stretched arc length from the padeye to the touchdown point [m] (0 when the line only
+    touches the mudline at the padeye)."""
+    z = positions[:, 2]
+    crossing = np.flatnonzero((z[:-1] <= mudline) & (z[1:] > mudline))
+    if len(crossing) == 0:
+        return 0.0
+    j = int(crossing[-1])
+    lengths = np.linalg.norm(np.diff(positions, axis=0), axis=1)
+    t = (mudline - z[j]) / (z[j + 1] - z[j])
+    return float(lengths[:j].sum() + t * lengths[j])
+
+
+@dataclass(frozen=True)
+class SystemResult:
+    """The mooring's load on the vessel at one pose.
+
+    Attributes
+    ----------
+    pose : ndarray (6,)  [m, rad]
+    force : ndarray (3,)  [N]  total force of the lines on the vessel, global axes.
+    moment : ndarray (3,)  [N m]  their moment about the reference point, global axes.
+    lines : tuple of LineReport
+    euler_order : str
+    """
+
+    pose: np.ndarray
+    force: np.ndarray
+    moment: np.ndarray
+    lines: tuple[LineReport, ...]
+    euler_order: str
+
+    @property
+    def load(self) -> np.ndarray:
+        """Force and moment stacked (6,) [N, N m], global axes."""
+        return np.concatenate([self.force, self.moment])
+
+    def body_axes(self) -> tuple[np.ndarray, np.ndarray]:
+        """Force and moment in the vessel's body axes: ``R^T F``, ``R^T M``."""
+        rot = rotation(self.pose[3:], self.euler_order)
+        return rot.T @ self.force, rot.T @ self.moment
+
+    def to_dict(self, *, body_axes: bool = False) -> dict:
+        """JSON-ready summary in SI units (``force``, ``moment`` about the reference point
+        in global axes; ``body_force``, ``body_moment`` too when ``body_axes``)."""
+        out = {"pose": self.pose.tolist(), "euler_order": self.euler_order,
+               "force": self.force.tolist(), "moment": self.moment.tolist(),
+               "lines": [line.to_dict() for line in self.lines]}
+        if body_axes:
+            force, moment = self.body_axes()
+            out["body_force"], out["body_moment"] = force.tolist(), moment.tolist()
+        return out
