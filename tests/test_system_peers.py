@@ -20,6 +20,9 @@ import pytest
 
 from moorline.mesh import refined
 from moorline.system import MooringSystem, SystemStatics, load_system
+from optional_deps import require
+
+pytestmark = [pytest.mark.validation, pytest.mark.slow]
 
 DECK = "oc4-semi-moordyn.dat"
 #: Surge offsets of the restoring-force comparison [m].
@@ -40,7 +43,7 @@ def _fine_system() -> MooringSystem:
 
 
 def _moorpy(deck: Path):
-    moorpy = pytest.importorskip("moorpy")
+    moorpy = require("moorpy")
     system = moorpy.System(file=str(deck))
     system.initialize()
     system.solveEquilibrium()
@@ -80,7 +83,7 @@ def test_pretension_stiffness_and_restoring_force_match_moorpy(deck):
 def _moordyn_load(deck: Path, pose: np.ndarray) -> np.ndarray:
     """MoorDyn's force and moment on its coupled body at ``pose``, from its initial-
     condition solve with the body held there (the deck's dynamic relaxation to 1e-5)."""
-    moordyn = pytest.importorskip("moordyn")
+    moordyn = require("moordyn")
     from moorline.crosscheck import _quiet_stdout
 
     with _quiet_stdout():

@@ -16,6 +16,8 @@ from moorline.system import (MooringSystem, SystemStatics, load_system, rotation
                              system_from_dict)
 from moorline.system.kinematics import body_point_motion, rotation_derivatives
 
+pytestmark = pytest.mark.unit
+
 #: Static tolerance of the tests that difference or sum solutions: residuals below 1e-11 of
 #: the tension (1e-10 with soil, whose chain is stiffer: 1e-11 is below its rounding floor),
 #: so that the solver's own tolerance does not enter the comparisons below.

@@ -38,8 +38,8 @@ A MoorDyn v2 deck (``.dat``/``.txt``) with one ``Coupled`` body is read by
 """
 from __future__ import annotations
 
-import copy
 import math
+from dataclasses import replace
 from importlib.resources import files
 from pathlib import Path
 from typing import Any
@@ -50,7 +50,7 @@ from ..errors import ConfigError
 from ..io.config import _parse, _string, _table, load_config, model_from_dict
 from ..model import LineModel
 from .kinematics import body_points, check_order, check_pose
-from .model import MooringSystem, with_points
+from .model import MooringSystem
 
 _TOP = ("name", "description", "euler_order", "neutral_pose", "pattern", "line", "lines")
 _PATTERN = ("n", "headings_deg", "first_heading_deg", "fairlead_radius", "fairlead_z",
@@ -149,9 +149,7 @@ def system_from_dict(data: dict, *, default_name: str = "",
     for i, (definition, where, anchor, fairlead, line_name) in enumerate(
             zip(definitions, wheres, anchors, placed, names)):
         line = _line(definition, where, anchor, fairlead, folder)
-        line = copy.copy(line)
-        object.__setattr__(line, "name", line_name or f"line{i + 1}")
-        lines.append(line)
+        lines.append(replace(line, name=line_name or f"line{i + 1}"))
     return MooringSystem(lines=tuple(lines), fairleads=np.array(fairleads),
                          neutral_pose=pose, euler_order=order,
                          name=_string(top, "", "name") or default_name,
@@ -249,7 +247,7 @@ def _line(definition: Any, where: str, anchor, fairlead: np.ndarray,
             raise ConfigError(f"{where}.case: {exc.field}", exc.value, exc.allowed) from None
         anchor_point = _anchor_point(anchor, base.environment.mudline)
         try:
-            return with_points(base, anchor=anchor_point, fairlead=fairlead)
+            return replace(base, anchor=anchor_point, fairlead=fairlead)
         except ConfigError as exc:
             raise ConfigError(f"{where}: {exc.field}", exc.value, exc.allowed) from None
     _table(definition, where, _LINE_TABLES, ("environment", "sections"))

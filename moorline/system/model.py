@@ -1,7 +1,6 @@
 """The mooring system of a floater: N moorline lines whose fairleads are fixed in the body."""
 from __future__ import annotations
 
-import copy
 import math
 from dataclasses import dataclass, field, replace
 
@@ -10,26 +9,6 @@ import numpy as np
 from ..errors import ConfigError
 from ..model import LineModel
 from .kinematics import DEFAULT_ORDER, body_points, check_order, check_pose
-
-
-def with_points(line: LineModel, *, anchor=None, fairlead=None) -> LineModel:
-    """``line`` with its padeye and/or fairlead moved (checked by the line's own rules).
-
-    A shallow copy with the two points set, not :func:`dataclasses.replace`: the sections
-    are shared unchanged, so a system's line is the same line as its single-line model, to
-    the bit.
-    """
-    new = copy.copy(line)
-    if anchor is not None:
-        object.__setattr__(new, "anchor", np.array(anchor, dtype=float))
-        mudline = line.environment.mudline
-        if new.anchor[2] < mudline - 1e-9 and line.soil is None:
-            raise ConfigError("anchor.position", new.anchor.tolist(),
-                              f"z must be >= the mudline ({mudline:g} m) unless [soil] is given")
-    if fairlead is not None or anchor is not None:
-        object.__setattr__(new, "fairlead", new.check_fairlead(
-            line.fairlead if fairlead is None else fairlead))
-    return new
 
 
 def _frozen(array: np.ndarray) -> np.ndarray:
@@ -89,7 +68,7 @@ class MooringSystem:
         for i, (line, position) in enumerate(zip(lines, placed)):
             if not np.allclose(line.fairlead, position, rtol=0.0, atol=1e-9):
                 try:
-                    line = with_points(line, fairlead=position)
+                    line = replace(line, fairlead=position)
                 except ConfigError as exc:
                     raise ConfigError(f"lines[{i}].fairlead", position.tolist(),
                                       exc.allowed) from None
@@ -132,6 +111,6 @@ class MooringSystem:
             raise ConfigError("euler_order", self.euler_order,
                               "a tilted neutral pose turns about z only in the zyx sequence")
         pose[5] += angle
-        lines = tuple(with_points(line, anchor=turn @ line.anchor,
-                                  fairlead=turn @ line.fairlead) for line in self.lines)
+        lines = tuple(replace(line, anchor=turn @ line.anchor, fairlead=turn @ line.fairlead)
+                      for line in self.lines)
         return replace(self, lines=lines, neutral_pose=pose)

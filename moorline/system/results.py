@@ -20,15 +20,12 @@ class LineReport:
     Attributes
     ----------
     name : str
-    result : LineResult  the line's full solution (node positions, segment tensions, ...).
-    fairlead_force : ndarray (3,)  [N]  force of the line on the vessel at the fairlead.
-    anchor_force : ndarray (3,)  [N]  force of the line on the padeye.
+    result : LineResult  the line's full solution (node positions, segment tensions, end
+        forces, TDP, embedded length; :class:`moorline.results.LineResult`).
     uplift_angle : float  [rad]  angle of the anchor force above the horizontal (positive
         when the line pulls the padeye up).
     length_on_seabed : float  [m]  stretched length of line lying on the mudline: the arc
         from the padeye to the touchdown point less the embedded length.
-    embedded_length : float  [m]  stretched length below the mudline (zero without soil).
-    tdp : ndarray (3,)  [m]  touchdown point (:func:`moorline.results.touchdown`).
     section_tension : tuple of float  [N]  largest segment tension of each section.
     utilisation : tuple of (float or None)  that tension over the section's
         ``breaking_load``; None where the section has none.
@@ -36,24 +33,40 @@ class LineReport:
 
     name: str
     result: LineResult
-    fairlead_force: np.ndarray
-    anchor_force: np.ndarray
     uplift_angle: float
     length_on_seabed: float
-    embedded_length: float
-    tdp: np.ndarray
     section_tension: tuple[float, ...]
     utilisation: tuple[float | None, ...]
 
     @property
+    def fairlead_force(self) -> np.ndarray:
+        """[N]  force of the line on the vessel at the fairlead."""
+        return self.result.fairlead_force
+
+    @property
+    def anchor_force(self) -> np.ndarray:
+        """[N]  force of the line on the padeye."""
+        return self.result.anchor_force
+
+    @property
     def fairlead_tension(self) -> float:
         """[N]"""
-        return float(np.linalg.norm(self.fairlead_force))
+        return self.result.fairlead_tension
 
     @property
     def anchor_tension(self) -> float:
         """[N]"""
-        return float(np.linalg.norm(self.anchor_force))
+        return self.result.anchor_tension
+
+    @property
+    def tdp(self) -> np.ndarray:
+        """[m]  touchdown point (:func:`moorline.results.touchdown`)."""
+        return self.result.tdp_position
+
+    @property
+    def embedded_length(self) -> float:
+        """[m]  stretched length below the mudline (zero without soil)."""
+        return float(self.result.embedded_length)
 
     def to_dict(self) -> dict:
         """JSON-ready summary in SI units."""
@@ -86,14 +99,11 @@ def line_report(name: str, model: LineModel, mesh: Mesh, result: LineResult) -> 
                           f"{peak / 1e3:.1f} kN, above its breaking load "
                           f"{section.breaking_load / 1e3:.1f} kN (utilisation "
                           f"{utilisation[-1]:.2f})", stacklevel=3)
-    return LineReport(name=name, result=result, fairlead_force=result.fairlead_force.copy(),
-                      anchor_force=anchor.copy(), uplift_angle=uplift,
-                      length_on_seabed=max(0.0, _arc_to_tdp(result.positions,
-                                                            model.environment.mudline)
-                                           - result.embedded_length),
-                      embedded_length=float(result.embedded_length),
-                      tdp=result.tdp_position.copy(), section_tension=tuple(section_tension),
-                      utilisation=tuple(utilisation))
+    on_seabed = _arc_to_tdp(result.positions, model.environment.mudline) \
+        - result.embedded_length
+    return LineReport(name=name, result=result, uplift_angle=uplift,
+                      length_on_seabed=max(0.0, on_seabed),
+                      section_tension=tuple(section_tension), utilisation=tuple(utilisation))
 
 
 def _arc_to_tdp(positions: np.ndarray, mudline: float) -> float:
