@@ -10,13 +10,12 @@ Run: python benchmarks/bench_dynamics.py
 from __future__ import annotations
 
 import math
-import time
 
-from moorline.dynamics import LineSimulator
 from moorline.dynamics.simulator import DEFAULT_DT_MAX
 from moorline.io.config import load_config
-from moorline.mesh import refined
-from moorline.prescribed import Surge, run_surge
+from moorline.mesh import discretise, refined
+from moorline.motions import Surge
+from moorline.runs import LoadCase, run_case
 
 REPEATS = 3
 
@@ -26,14 +25,15 @@ def main() -> None:
     print(f"6 m / 10 s surge, 4 periods, output every {DEFAULT_DT_MAX} s = dt_max (default)")
     for letter in "AD":
         rtf = 0.0
+        case = LoadCase(line=f"xiong2016-{letter}", motion=surge, duration=40.0,
+                        output_dt=DEFAULT_DT_MAX)
         for _ in range(REPEATS):
-            sim = LineSimulator(load_config(f"xiong2016-{letter}"))
-            sim.initialise()
-            series = run_surge(sim, surge, 4, DEFAULT_DT_MAX)
-            rtf = max(rtf, series.real_time_factor)
-        peak = series.last_period_stats(10.0)["fairlead_tension"]["max"]
+            result = run_case(case)
+            rtf = max(rtf, result.series.real_time_factor)
+        peak = result.statistics["fairlead_tension"]["max"]
+        work = result.solver
         print(f"  Case {letter}: real-time factor {rtf:6.1f}, "
-              f"{sim.stats.evaluations / sim.stats.steps:.1f} force evaluations/step, "
+              f"{work.evaluations / work.steps:.1f} force evaluations/step, "
               f"peak fairlead tension {peak / 1e3:.1f} kN")
     print("\nWall time per step, Case D, the first 40 steps of the ramp:")
     base = None
@@ -41,22 +41,20 @@ def main() -> None:
         model = refined(load_config("xiong2016-D"), factor)
         steps = 40
         per_step = per_evaluation = math.inf
+        case = LoadCase(line=model, motion=Surge(6.0, 10.0), duration=steps * DEFAULT_DT_MAX,
+                        output_dt=DEFAULT_DT_MAX)
         for _ in range(REPEATS):
-            sim = LineSimulator(model)
-            sim.initialise()
-            t0 = time.perf_counter()
-            series = run_surge(sim, Surge(6.0, 10.0), steps * DEFAULT_DT_MAX / 10.0,
-                               DEFAULT_DT_MAX)
-            wall = time.perf_counter() - t0
+            result = run_case(case)
+            wall = result.series.wall_time
             per_step = min(per_step, wall / steps)
-            per_evaluation = min(per_evaluation, wall / sim.stats.evaluations)
-        n = sim.mesh.n_segments
+            per_evaluation = min(per_evaluation, wall / result.solver.evaluations)
+        n = discretise(model).n_segments
         base = base or per_evaluation / n
         print(f"  {n:5d} segments: {per_step * 1e3:6.2f} ms/step, "
-              f"{sim.stats.evaluations / steps:4.1f} force evaluations/step, "
+              f"{result.solver.evaluations / steps:4.1f} force evaluations/step, "
               f"{per_evaluation * 1e3:6.3f} ms each, per segment x{per_evaluation / n / base:.2f} "
               f"of the 36-segment line"
-              + ("" if series.failure is None else f"  (failed: {series.failure})"))
+              + ("" if result.ok else f"  (failed: {result.failure})"))
 
 if __name__ == "__main__":
     main()

@@ -24,18 +24,19 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from moorline.crosscheck import SurgeRun, moordyn_surge, moorline_surge
+from moorline.crosscheck import moordyn_surge, surge_case
 from moorline.dynamics.simulator import DEFAULT_DT_MAX
 from moorline.io.moordyn import MoorDynDeck, read_moordyn_deck, write_moordyn
 from moorline.mesh import discretise, refined
-from moorline.prescribed import Surge
+from moorline.motions import Surge
+from moorline.runs import TimeSeries, run_case
 
 ROOT = Path(__file__).resolve().parent.parent
 KN = 1e3
 
 
 def moordyn_or_none(path: Path, deck: MoorDynDeck, motion: Surge, args,
-                    dtm: float | None) -> SurgeRun | None:
+                    dtm: float | None) -> TimeSeries | None:
     """A MoorDyn run, None when it fails (NaN: dtM beyond its stability limit)."""
     try:
         return moordyn_surge(path, deck, motion, args.periods * args.period, args.dt, dtm=dtm)
@@ -72,12 +73,18 @@ def refined_deck(path: Path, factor: int, folder: Path) -> Path:
     return out
 
 
-def row(label: str, run: SurgeRun | None, period: float, reference: float | None) -> str:
+def last_period(run: TimeSeries, period: float) -> tuple[float, float]:
+    """Max and mean fairlead tension over the last period [N]."""
+    stats = run.last_period_stats(period)["fairlead_tension"]
+    return stats["max"], stats["mean"]
+
+
+def row(label: str, run: TimeSeries | None, period: float, reference: float | None) -> str:
     if run is None:
         return f"{label:<34}{'failed (NaN)':>12}"
-    peak, mean = run.last_period(period)
+    peak, mean = last_period(run, period)
     off = f"{(peak / reference - 1) * 100:+8.2f}%" if reference else ""
-    return (f"{label:<34}{run.wall:10.2f} s{run.real_time_factor:10.1f}"
+    return (f"{label:<34}{run.wall_time:10.2f} s{run.real_time_factor:10.1f}"
             f"{peak / KN:12.1f}{mean / KN:12.1f}{off}")
 
 
@@ -110,12 +117,12 @@ def main() -> None:
         default_path = without_dtm(path, folder)
         default = moordyn_or_none(default_path, read_moordyn_deck(default_path), motion, args,
                                   None)
-        ours = moorline_surge(deck, motion, args.periods * args.period, args.dt,
-                              dt_max=args.dt_max)
+        ours = run_case(surge_case(deck, motion, args.periods * args.period, args.dt,
+                                   dt_max=args.dt_max)).series
 
-    converged = runs[dtms[-1]].last_period(args.period)[0]
+    converged = last_period(runs[dtms[-1]], args.period)[0]
     coarsest = next(dtm for dtm in dtms if runs[dtm] is not None
-                    and abs(runs[dtm].last_period(args.period)[0] / converged - 1) <= 0.005)
+                    and abs(last_period(runs[dtm], args.period)[0] / converged - 1) <= 0.005)
     print(f"{args.deck.name} x{args.refine} ({discretise(deck.model).n_segments} segments): "
           f"surge a = {args.amplitude:g} m, T = {args.period:g} s, "
           f"{args.periods} periods, coupling step {args.dt:g} s")

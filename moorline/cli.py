@@ -10,7 +10,6 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from dataclasses import asdict
 from typing import Sequence
 
 from .errors import ConfigError, ConvergenceError
@@ -82,29 +81,27 @@ def _cmd_stiffness(args: argparse.Namespace) -> int:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from .dynamics import LineSimulator
     from .io import load_config
-    from .prescribed import Surge, run_surge, stats_table
+    from .motions import Surge
+    from .runs import LoadCase, SolverOptions, run_case, stats_table
 
     model = load_config(args.config)
-    surge = Surge(args.amplitude, args.period, args.ramp_periods)
-    options = {"dt_max": args.dt_max} if args.dt_max else {}
-    sim = LineSimulator(model, **options)
-    sim.initialise()
-    steps = int(round(args.periods * args.period / args.dt))
-    with _progress(steps, enabled=not args.json and sys.stderr.isatty()) as advance:
-        series = run_surge(sim, surge, args.periods, args.dt, progress=advance)
+    case = LoadCase(line=model, motion=Surge(args.amplitude, args.period, args.ramp_periods),
+                    duration=args.periods * args.period, output_dt=args.dt,
+                    solver=SolverOptions(dt_max=args.dt_max))
+    with _progress(case.steps, enabled=not args.json and sys.stderr.isatty()) as advance:
+        result = run_case(case, progress=advance)
+    series = result.series
     if args.csv:
         series.write_csv(args.csv)
     if args.plot:
         from .plots import plot_time_series
         plot_time_series(series, args.plot, f"{model.name}: a = {args.amplitude:g} m, "
                                             f"T = {args.period:g} s")
-    if series.failure is not None:
+    if not result.ok:
         return _fail(f"run stopped at t = {series.failure_time:.6g} s: {series.failure}"
                      + (f" (CSV written up to the failure: {args.csv})" if args.csv else ""), 1)
-    stats = {**series.last_period_stats(args.period),
-             "real_time_factor": series.real_time_factor, "solver": asdict(sim.stats)}
+    stats = result.summary()
     if args.json:
         print(json.dumps({"case": model.name, **stats}))
         return 0

@@ -2,56 +2,33 @@
 
 Needs the optional ``moordyn`` package (``pip install moorline[moordyn]``), imported when a
 MoorDyn function is called. Both tools read the same file (:mod:`moorline.io.moordyn`) and
-follow the same fairlead path, a :class:`~moorline.prescribed.Surge` about the deck's
-fairlead: MoorDyn is given, at each coupling step ``[t, t + dt]``, the position at ``t`` and
-the chord velocity to the position at ``t + dt`` (it moves the coupled point linearly from
-there), moorline the position and exact velocity at ``t + dt`` (a cubic Hermite path). Forces are the line's forces on the fairlead and on the padeye [N]:
-for MoorDyn the coupled point's force and the net force on the padeye end node of the first
-line (its tension plus the loads lumped on it, as moorline's reactions).
+follow the same fairlead motion (:mod:`moorline.motions`) about the deck's fairlead:
+MoorDyn is given, at each coupling step ``[t, t + dt]``, the position at ``t`` and the chord
+velocity to the position at ``t + dt`` (it moves the coupled point linearly from there);
+moorline the position and exact velocity at ``t + dt`` (:func:`surge_case`, a cubic Hermite
+path). Forces are the line's forces on the fairlead and on the padeye [N]: for MoorDyn the
+coupled point's force and the net force on the padeye end node of the first line (its
+tension plus the loads lumped on it, as moorline's reactions). Both runs are recorded as a
+:class:`~moorline.runs.TimeSeries`.
 """
 from __future__ import annotations
 
 import contextlib
 import ctypes
-import math
 import os
 import sys
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .dynamics import LineSimulator
 from .io.moordyn import MoorDynDeck
-from .prescribed import Surge
+from .motions import Surge
+from .runs import LoadCase, SolverOptions, TimeSeries
 
-
-@dataclass
-class SurgeRun:
-    """Fairlead tension time series of one run.
-
-    Attributes
-    ----------
-    time : ndarray  [s]
-    fairlead_tension : ndarray  [N]
-    wall : float  [s]  wall-clock time of the run (initial conditions excluded).
-    """
-
-    time: np.ndarray
-    fairlead_tension: np.ndarray
-    wall: float
-
-    @property
-    def real_time_factor(self) -> float:
-        """Simulated seconds per wall-clock second."""
-        return float(self.time[-1] - self.time[0]) / self.wall
-
-    def last_period(self, period: float) -> tuple[float, float]:
-        """Max and mean fairlead tension over the last ``period`` [N]."""
-        last = self.time > self.time[-1] - period + 1e-9
-        tension = self.fairlead_tension[last]
-        return float(tension.max()), float(tension.mean())
+#: The channels of a MoorDyn run's series.
+MOORDYN_COLUMNS = ("time", "fairlead_x", "fairlead_y", "fairlead_z", "fairlead_fx",
+                   "fairlead_fy", "fairlead_fz", "fairlead_tension")
 
 
 @contextlib.contextmanager
@@ -122,7 +99,7 @@ def moordyn_static(path: str | Path, deck: MoorDynDeck, *, dtm: float | None = N
 
 
 def moordyn_surge(path: str | Path, deck: MoorDynDeck, surge: Surge, duration: float,
-                  dt: float, *, dtm: float | None = None) -> SurgeRun:
+                  dt: float, *, dtm: float | None = None) -> TimeSeries:
     """MoorDyn from its initial condition along ``surge`` for ``duration`` [s].
 
     Parameters
@@ -131,49 +108,45 @@ def moordyn_surge(path: str | Path, deck: MoorDynDeck, surge: Surge, duration: f
     surge : Surge  the fairlead motion about ``deck.model.fairlead``.
     dt : float  [s]  coupling step (MoorDyn steps with ``dtM`` within it).
     dtm : float, optional  [s]  overrides the deck's ``dtM``.
+
+    Returns
+    -------
+    TimeSeries  :data:`MOORDYN_COLUMNS` at every coupling point, t = 0 first; ``wall_time``
+    excludes MoorDyn's initial conditions.
     """
     import moordyn
 
     motion = surge.path(deck.model.fairlead)
     system = _moordyn_system(Path(path), motion(0.0)[0], dtm)
     steps = int(round(duration / dt))
-    times = dt * np.arange(1, steps + 1)
-    tension = np.empty(steps)
+    rows = np.empty((steps + 1, len(MOORDYN_COLUMNS)))
+    first = np.array(moordyn.GetPointForce(moordyn.GetPoint(system, deck.fairlead_point)))
+    rows[0] = [0.0, *motion(0.0)[0], *first, np.linalg.norm(first)]
     start = time.perf_counter()
     try:
         with _quiet_stdout():
-            for k, t1 in enumerate(times):
-                t0 = t1 - dt
-                x0 = motion(t0)[0]
-                chord = (motion(t1)[0] - x0) / dt
-                force = moordyn.Step(system, x0.tolist(), chord.tolist(), t0, dt)
-                tension[k] = math.sqrt(sum(f * f for f in force))
+            for k in range(1, steps + 1):
+                t0, t1 = (k - 1) * dt, k * dt
+                x0, x1 = motion(t0)[0], motion(t1)[0]
+                force = np.array(moordyn.Step(system, x0.tolist(), ((x1 - x0) / dt).tolist(),
+                                              t0, dt))
+                rows[k] = [t1, *x1, *force, np.linalg.norm(force)]
     finally:
         moordyn.Close(system)
-    return SurgeRun(times, tension, time.perf_counter() - start)
+    return TimeSeries(rows, MOORDYN_COLUMNS, wall_time=time.perf_counter() - start)
 
 
-def moorline_surge(deck: MoorDynDeck, surge: Surge, duration: float, dt: float,
-                   **simulator) -> SurgeRun:
-    """moorline from the static equilibrium along ``surge`` for ``duration`` [s].
+def surge_case(deck: MoorDynDeck, surge: Surge, duration: float, dt: float,
+               **solver) -> LoadCase:
+    """The moorline side of the cross-check as a load case for :func:`moorline.runs.run_case`:
+    the deck's line from its static equilibrium along ``surge`` for ``duration`` [s], told
+    the motion at every coupling step ``dt`` [s] only (``fairlead_path="hermite"``).
 
     Parameters
     ----------
-    deck : MoorDynDeck  the deck read by moorline.
-    surge : Surge  the fairlead motion about ``deck.model.fairlead``.
-    dt : float  [s]  coupling step (one :meth:`LineSimulator.advance` call).
-    **simulator
-        Keyword arguments of :class:`~moorline.dynamics.LineSimulator` (``dt_max``,
-        ``scheme``, ``rho_inf``, ...).
+    **solver
+        :class:`~moorline.runs.SolverOptions` (``dt_max``, ``scheme``, ``rho_inf``, ...).
     """
-    motion = surge.path(deck.model.fairlead)
-    sim = LineSimulator(deck.model, **simulator)
-    sim.initialise(motion(0.0)[0])
-    steps = int(round(duration / dt))
-    times = dt * np.arange(1, steps + 1)
-    tension = np.empty(steps)
-    start = time.perf_counter()
-    for k, t1 in enumerate(times):
-        position, velocity, _ = motion(t1)
-        tension[k] = sim.advance(t1, position, velocity).fairlead_tension
-    return SurgeRun(times, tension, time.perf_counter() - start)
+    return LoadCase(line=deck.model, motion=surge, duration=duration, output_dt=dt,
+                    solver=SolverOptions(**solver), fairlead_path="hermite",
+                    name=f"{deck.model.name} (moorline)")

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 
-def _same(a: Any, b: Any) -> bool:
+def equal_values(a: Any, b: Any) -> bool:
     """Equality of two field values: arrays element by element, NaN equal to NaN (a value
     that was not a finite number is what many errors report)."""
     if isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b):
@@ -21,9 +21,11 @@ def _same(a: Any, b: Any) -> bool:
             return np.array_equal(np.asarray(a), np.asarray(b), equal_nan=True)
         except TypeError:             # not numbers: no NaN to care about
             return np.array_equal(np.asarray(a), np.asarray(b))
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(equal_values(a[k], b[k]) for k in a)
     if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
         return (type(a) is type(b) and len(a) == len(b)
-                and all(_same(x, y) for x, y in zip(a, b)))
+                and all(equal_values(x, y) for x, y in zip(a, b)))
     try:
         return bool(a == b)
     except (TypeError, ValueError):   # e.g. a list holding arrays
@@ -60,7 +62,7 @@ class ConfigError(ValueError):
 
     def __eq__(self, other: object) -> bool:
         return (type(other) is type(self) and self.field == other.field
-                and self.allowed == other.allowed and _same(self.value, other.value))
+                and self.allowed == other.allowed and equal_values(self.value, other.value))
 
     def __hash__(self) -> int:
         return hash((type(self), self.field, self.allowed))
@@ -95,7 +97,7 @@ class ConvergenceError(RuntimeError):
     def __eq__(self, other: object) -> bool:
         return (type(other) is type(self) and self.message == other.message
                 and self.iterations == other.iterations
-                and _same(self.residual, other.residual) and self.time == other.time)
+                and equal_values(self.residual, other.residual) and self.time == other.time)
 
     def __hash__(self) -> int:
         return hash((type(self), self.message, self.iterations))

@@ -96,7 +96,7 @@ def plot_time_series(series, path: str | Path, title: str = "") -> None:
 
     Parameters
     ----------
-    series : moorline.prescribed.TimeSeries
+    series : moorline.runs.TimeSeries
     path : str or Path  image file; the format follows its suffix.
     """
     fig = _figure()

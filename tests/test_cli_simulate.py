@@ -7,7 +7,7 @@ import pytest
 from moorline import cli
 from moorline.dynamics import LineSimulator
 from moorline.errors import ConvergenceError
-from moorline.prescribed import COLUMNS
+from moorline.runs import COLUMNS
 
 ARGS = ["simulate", "xiong2016-D", "--amplitude", "2", "--period", "10", "--periods", "1",
         "--dt", "0.1"]

@@ -6,24 +6,8 @@ import pytest
 
 from moorline.dynamics import LineSimulator, SimulatorState
 from moorline.io.config import load_config
-
-
-def smooth_ramp(t, period, ramp_periods=1.0):
-    r = np.clip(t / (ramp_periods * period), 0.0, 1.0)
-    return r * r * (3 - 2 * r)
-
-
-def surge(sim, x0, amplitude, period, periods, dt):
-    """Prescribed x(t) = x0 + r(t) a sin(2 pi t / T); returns times, fairlead and anchor
-    tensions and TDP x."""
-    out = []
-    for k in range(1, int(round(periods * period / dt)) + 1):
-        t = k * dt
-        p = x0 + np.array([amplitude * smooth_ramp(t, period) * np.sin(2 * np.pi * t / period),
-                           0.0, 0.0])
-        res = sim.advance(t, p)
-        out.append((t, res.fairlead_tension, res.anchor_tension, res.tdp_position[0]))
-    return np.array(out)
+from moorline.motions import Surge
+from moorline.runs import LoadCase, SolverOptions, run_case
 
 
 @pytest.mark.parametrize("letter", "AD")
@@ -56,16 +40,14 @@ def test_restore_is_bit_identical(case, letter):
 @pytest.mark.validation
 def test_section52_slow_surge_case_d(case):
     """a = 12 m, T = 100 s, Case D: max fairlead tension within 2% of 10 238.9 kN."""
-    sim = LineSimulator(case("D"), dt_max=0.1)
-    x0 = sim.initialise().positions[-1]
-    run = surge(sim, x0, 12.0, 100.0, 2, 0.5)
-    last = run[:, 0] > 100.0
-    assert run[last, 1].max() / 1e3 == pytest.approx(10238.9, rel=0.02)
+    run = run_case(LoadCase(line=case("D"), motion=Surge(12.0, 100.0), duration=200.0,
+                            output_dt=0.5, solver=SolverOptions(dt_max=0.1),
+                            fairlead_path="linear")).series
+    last = run.column("time") > 100.0
+    assert run.column("fairlead_tension")[last].max() / 1e3 == pytest.approx(10238.9, rel=0.02)
 
 
 def _positions_after(scheme, rho_inf, dt_max):
-    from moorline.prescribed import Surge
-
     sim = LineSimulator(load_config("xiong2016-D"), dt_max=dt_max, scheme=scheme,
                         rho_inf=rho_inf)
     x0 = sim.initialise().positions[-1].copy()
@@ -177,16 +159,13 @@ def test_dynamics_do_not_depend_on_the_heading(case, letter):
     turned, turn = rotated_about_z(model, np.radians(35.0))
     runs = []
     for line, heading in ((model, np.eye(3)), (turned, turn)):
-        sim = LineSimulator(line, dt_max=0.1)
-        sim.initialise()
-        rows = []
-        for k in range(1, 41):                    # 4 s of the 6 m / 10 s surge, ramped
-            t = 0.1 * k
-            offset = 6.0 * smooth_ramp(t, 10.0) * np.sin(2 * np.pi * t / 10.0)
-            res = sim.advance(t, heading @ np.array([200.0 + offset, 0.0, 0.0]))
-            rows.append([res.fairlead_tension, res.anchor_tension,
-                         np.hypot(*res.tdp_position[:2]), res.tdp_position[2]])
-        runs.append(np.array(rows))
+        # 4 s of the 6 m / 10 s surge, ramped, along the line's heading
+        s = run_case(LoadCase(line=line, motion=Surge(6.0, 10.0, direction=heading[:, 0]),
+                              duration=4.0, output_dt=0.1, solver=SolverOptions(dt_max=0.1),
+                              fairlead_path="linear")).series
+        runs.append(np.column_stack([s.column("fairlead_tension"), s.column("anchor_tension"),
+                                     np.hypot(s.column("tdp_x"), s.column("tdp_y")),
+                                     s.column("tdp_z")])[1:])
     np.testing.assert_allclose(runs[1], runs[0], rtol=1e-5, atol=1e-6)
 
 
@@ -258,19 +237,17 @@ def test_refined_damped_line_runs_the_wave_surge(case):
     from pathlib import Path
 
     from moorline.io.moordyn import read_moordyn
-    from moorline.mesh import refined
-    from moorline.prescribed import Surge, run_surge
+    from moorline.mesh import discretise, refined
 
     deck = read_moordyn(Path(__file__).parent / "data" / "xiong2016-D-zeta05.dat")
     peaks = []
     for factor in (1, 4, 8):
         model = refined(deck, factor, keep_damping_ratio=True)
-        sim = LineSimulator(model)
-        sim.initialise()
-        series = run_surge(sim, Surge(6.0, 10.0), 3, 0.1)
-        assert series.failure is None, series.failure
-        peaks.append(series.last_period_stats(10.0)["fairlead_tension"]["max"])
-    assert sim.mesh.n_segments == 288
+        result = run_case(LoadCase(line=model, motion=Surge(6.0, 10.0), duration=30.0,
+                                   output_dt=0.1))
+        assert result.ok, result.failure
+        peaks.append(result.statistics["fairlead_tension"]["max"])
+    assert discretise(model).n_segments == 288
     assert peaks[1:] == pytest.approx([peaks[0]] * 2, rel=1e-3)
 
 
@@ -283,11 +260,12 @@ def test_catenary_on_the_seabed_runs_at_coarse_steps():
     cross-check's coupling step, tests/test_moordyn.py)."""
     from pathlib import Path
 
-    from moorline.crosscheck import moorline_surge
+    from moorline.crosscheck import surge_case
     from moorline.io.moordyn import read_moordyn_deck
-    from moorline.prescribed import Surge
 
     deck = read_moordyn_deck(Path(__file__).parent / "data" / "catenary-3chain.dat")
-    coarse = moorline_surge(deck, Surge(4.0, 14.0), 42.0, 0.1, dt_max=0.1)
-    fine = moorline_surge(deck, Surge(4.0, 14.0), 42.0, 0.01, dt_max=0.05)
-    assert coarse.last_period(14.0)[0] == pytest.approx(fine.last_period(14.0)[0], rel=5e-3)
+    coarse = run_case(surge_case(deck, Surge(4.0, 14.0), 42.0, 0.1, dt_max=0.1))
+    fine = run_case(surge_case(deck, Surge(4.0, 14.0), 42.0, 0.01, dt_max=0.05))
+    assert coarse.ok and fine.ok
+    assert coarse.statistics["fairlead_tension"]["max"] == pytest.approx(
+        fine.statistics["fairlead_tension"]["max"], rel=5e-3)

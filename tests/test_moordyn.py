@@ -27,9 +27,10 @@ from optional_deps import require  # noqa: E402
 moordyn = require("moordyn")
 
 from moorline import solve_static  # noqa: E402
-from moorline.crosscheck import moordyn_static, moordyn_surge, moorline_surge  # noqa: E402
+from moorline.crosscheck import moordyn_static, moordyn_surge, surge_case  # noqa: E402
 from moorline.io.moordyn import read_moordyn, read_moordyn_deck  # noqa: E402
-from moorline.prescribed import Surge  # noqa: E402
+from moorline.motions import Surge  # noqa: E402
+from moorline.runs import run_case  # noqa: E402
 
 DATA = Path(__file__).parent / "data"
 DECKS = {"case-D": "xiong2016-D-zeta05.dat", "catenary": "catenary-3chain.dat"}
@@ -72,10 +73,11 @@ def test_surge_matches_moordyn(deck_file, key):
     duration = 3 * period
     theirs = moordyn_surge(path, deck, motion, duration, COUPLING_DT)
     finer = moordyn_surge(path, deck, motion, duration, COUPLING_DT, dtm=deck.dt_max / 2)
-    ours = moorline_surge(deck, motion, duration, COUPLING_DT, dt_max=0.05)
-    peak, mean = theirs.last_period(period)
-    assert finer.last_period(period)[0] == pytest.approx(peak, rel=0.002)
-    our_peak, our_mean = ours.last_period(period)
+    ours = run_case(surge_case(deck, motion, duration, COUPLING_DT, dt_max=0.05)).statistics
+    peak, mean = (theirs.last_period_stats(period)["fairlead_tension"][s] for s in ("max", "mean"))
+    assert finer.last_period_stats(period)["fairlead_tension"]["max"] == pytest.approx(
+        peak, rel=0.002)
+    our_peak, our_mean = (ours["fairlead_tension"][s] for s in ("max", "mean"))
     assert our_peak == pytest.approx(peak, rel=0.02)
     assert our_mean == pytest.approx(mean, rel=0.02)
 

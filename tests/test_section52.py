@@ -15,7 +15,8 @@ from moorline.dynamics import LineSimulator
 from moorline.dynamics.simulator import DEFAULT_DT_MAX
 from moorline.io.config import load_config
 from moorline.mesh import refined
-from moorline.prescribed import Surge, run_surge
+from moorline.motions import Surge
+from moorline.runs import LoadCase, SolverOptions, run_case
 
 #: Every test here runs a surge of several periods (0.5-2 s each): all of them slow.
 pytestmark = pytest.mark.slow
@@ -31,11 +32,11 @@ def surge_run(letter, amplitude, period, periods, dt, dt_max=DEFAULT_DT_MAX, sli
     if slip is not None:
         model = replace(model, soil=replace(model.soil, slip_distance=slip))
     model = refined(model, refine)
-    sim = LineSimulator(model, dt_max=dt_max)
-    sim.initialise()
-    series = run_surge(sim, Surge(amplitude, period), periods, dt)
-    assert series.failure is None, series.failure
-    return series
+    result = run_case(LoadCase(line=model, motion=Surge(amplitude, period),
+                               duration=periods * period, output_dt=dt,
+                               solver=SolverOptions(dt_max=dt_max)))
+    assert result.ok, result.failure
+    return result.series
 
 
 def slow(letter):
@@ -137,9 +138,9 @@ def test_quasi_static_limit_matches_stiffness_curve():
     from moorline import stiffness_curve
 
     model = load_config("xiong2016-D")
-    sim = LineSimulator(model, dt_max=2.0)
-    sim.initialise()
-    series = run_surge(sim, Surge(12.0, 2000.0, ramp_periods=0.25), 1.0, 20.0)
+    series = run_case(LoadCase(line=model, motion=Surge(12.0, 2000.0, ramp_periods=0.25),
+                               duration=2000.0, output_dt=20.0,
+                               solver=SolverOptions(dt_max=2.0))).series
     assert series.failure is None
     xs = series.column("fairlead_x")[::5]
     static = np.array([r.fairlead_tension for r in stiffness_curve(model, xs)])
