@@ -293,15 +293,17 @@ def test_solver_parameters_reach_the_solver(fmu, scheme):
 
 @pytest.mark.slow
 def test_communication_steps_of_01_and_001_s_give_the_same_peak(fmu):
-    """The C1 path: peak fairlead tension at 0.1 s and 0.01 s communication steps within 1%
-    (same 0.01 s internal steps; a linear path moves it by 1.1% on this test)."""
+    """The C1 path (standard timing): peak fairlead tension at 0.1 s and 0.01 s
+    communication steps within 1e-3 (same 0.01 s internal steps; measured 5.8e-4, so the
+    margin is 1.7x). The same path with a first-order (chord) end velocity moves it by
+    1.4e-2 and a linear path by 1.1e-2: both fail here."""
     peaks = []
     for step in (0.1, 0.01):
         times = uniform_times(step, FAST.duration)
         outputs = run_fmu(fmu, times, FAST.positions(x0_of(CASE), times), config=CASE,
                           dt_max=0.01)
         peaks.append(outputs[:, OUTPUTS.index("fairlead_tension")].max())
-    assert peaks[0] == pytest.approx(peaks[1], rel=0.01)
+    assert peaks[0] == pytest.approx(peaks[1], rel=1e-3)
 
 
 def test_two_instances_with_different_configs_stay_independent(fmu):
