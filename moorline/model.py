@@ -24,6 +24,12 @@ MAX_CHORD_STRAIN = 0.10
 #: (MoorDyn's default kBot).
 DEFAULT_SEABED_STIFFNESS = 3.0e6
 
+#: Bearing capacities of the dynamic soil law (:attr:`Soil.dynamic_bearing`).
+DYNAMIC_BEARING = {
+    "paper": "E_n N_c D S_u per length, as the statics (Eq. 9-11 and 31)",
+    "without-nc": "E_n D S_u per length: the dynamic bearing without the factor N_c",
+}
+
 #: Default seabed contact damping per unit penetration rate and unit area [Pa s/m]
 #: (MoorDyn's default cBot).
 DEFAULT_SEABED_DAMPING = 3.0e5
@@ -252,6 +258,11 @@ class Soil:
     e_normal : float  E_n, effective width multiplier for bearing (Eq. 9).
     slip_distance : float  [m]  elastic displacement over which the dynamic soil resistance
         builds up to its capacity (the regularisation of Eq. 30-31, see forces.soil).
+    dynamic_bearing : str  the bearing capacity the dynamic soil law (Eq. 31) slides at, one
+        of :data:`DYNAMIC_BEARING`: "paper" (default, the paper's stated model:
+        ``E_n N_c D S_u``, as in the statics) or "without-nc" (``E_n D S_u``, a variant the
+        paper does not report: the statics are unchanged; on Case A it widens the TDP
+        excursions, see validation/paper.py).
     """
 
     su0: float = 0.0
@@ -260,11 +271,20 @@ class Soil:
     e_tangential: float = 8.0
     e_normal: float = 2.5
     slip_distance: float = 0.01
+    dynamic_bearing: str = "paper"
 
     def __post_init__(self) -> None:
         for name in ("su0", "su_gradient", "nc", "e_tangential", "e_normal"):
             _set(self, name, _positive(f"soil.{name}", getattr(self, name), allow_zero=True))
         _set(self, "slip_distance", _positive("soil.slip_distance", self.slip_distance))
+        if self.dynamic_bearing not in DYNAMIC_BEARING:
+            raise ConfigError("soil.dynamic_bearing", self.dynamic_bearing,
+                              f"must be one of {', '.join(map(repr, DYNAMIC_BEARING))}")
+
+    @property
+    def dynamic_bearing_factor(self) -> float:
+        """The factor on ``E_n D S_u`` of the dynamic bearing capacity: N_c, or 1."""
+        return self.nc if self.dynamic_bearing == "paper" else 1.0
 
 
 @dataclass(frozen=True)

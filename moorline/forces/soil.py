@@ -105,9 +105,11 @@ def bearing_direction(tangent: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def capacities(mesh: Mesh, soil: Soil, emb: Embedment) -> tuple[np.ndarray, np.ndarray]:
-    """Friction and bearing capacity of every segment [N] (Eq. 8-11)."""
+    """Friction and bearing capacity of every segment in the dynamics [N] (Eq. 8-11, 30-31):
+    ``E_tau D I`` and ``E_n D N_c I``, or ``E_n D I`` when ``soil.dynamic_bearing`` is
+    "without-nc" (:attr:`~moorline.model.Soil.dynamic_bearing_factor`)."""
     friction = soil.e_tangential * mesh.diameter * emb.strength
-    bearing = soil.e_normal * soil.nc * mesh.diameter * emb.strength
+    bearing = soil.e_normal * soil.dynamic_bearing_factor * mesh.diameter * emb.strength
     return friction, bearing
 
 

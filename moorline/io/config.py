@@ -23,6 +23,7 @@ the wrong type raises :class:`~moorline.errors.ConfigError` naming the dotted fi
     e_tangential = 8.0                    # friction width multiplier
     e_normal = 2.5                        # bearing width multiplier
     slip_distance = 0.01                  # dynamic build-up distance [m]
+    dynamic_bearing = "paper"             # or "without-nc": dynamic bearing E_n D S_u
 
     [seabed]                              # optional: penalty contact when there is no soil
     stiffness = 3.0e6                     # [Pa/m]
@@ -77,7 +78,8 @@ else:  # pragma: no cover
 _TOP = ("name", "description", "environment", "soil", "seabed", "mesh", "anchor", "fairlead",
         "sections")
 _ENVIRONMENT = ("water_depth", "water_density", "gravity", "current")
-_SOIL = ("su0", "su_gradient", "nc", "e_tangential", "e_normal", "slip_distance")
+_SOIL = ("su0", "su_gradient", "nc", "e_tangential", "e_normal", "slip_distance",
+         "dynamic_bearing")
 _SEABED = ("stiffness", "damping")
 _MESH = ("fine_length", "fine_segment_length")
 _POINT = ("position",)

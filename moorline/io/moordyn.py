@@ -33,6 +33,7 @@ option              :class:`~moorline.model.Soil`  unit
 ``SoilEt``          ``e_tangential``            -
 ``SoilEn``          ``e_normal``                -
 ``SoilSlip``        ``slip_distance``           m
+``SoilDynNc``       ``dynamic_bearing``         1 ("paper") or 0 ("without-nc")
 ==================  ==========================  ==========
 
 Any of them switches the soil on (the others take the Soil defaults); the padeye may then lie
@@ -85,8 +86,10 @@ _FREE = frozenset({"free", "connect", "con"})
 #: moorline's soil extension options and the Soil field each sets.
 SOIL_OPTIONS = {"SoilSu0": "su0", "SoilSuGradient": "su_gradient", "SoilNc": "nc",
                 "SoilEt": "e_tangential", "SoilEn": "e_normal", "SoilSlip": "slip_distance"}
+#: The option for Soil.dynamic_bearing: 1 for "paper", 0 for "without-nc".
+SOIL_DYNAMIC_BEARING = "SoilDynNc"
 _USED = frozenset({"wtrdpth", "rho", "wtrdnsty", "g", "gravity", "kbot", "cbot", "dtm",
-                   *(name.lower() for name in SOIL_OPTIONS)})
+                   SOIL_DYNAMIC_BEARING.lower(), *(name.lower() for name in SOIL_OPTIONS)})
 #: MoorDyn options that only steer MoorDyn's own solver or output.
 _SOLVER = frozenset({"dtout", "tscheme", "cfl", "icgendynamic", "tmaxic", "cdscaleic",
                      "threshic", "dtic", "icdfac", "icthresh", "ictmax", "writelog",
@@ -407,6 +410,12 @@ def _soil(where: _Where, options: dict) -> Soil | None:
     """A Soil from the Soil* extension options, None when there are none."""
     given = {field: _option(where, options, (name.lower(),), None)
              for name, field in SOIL_OPTIONS.items() if name.lower() in options}
+    flag = _option(where, options, (SOIL_DYNAMIC_BEARING.lower(),), None)
+    if flag is not None:
+        if flag not in (0.0, 1.0):
+            raise ConfigError(where(options[SOIL_DYNAMIC_BEARING.lower()][1]), flag,
+                              f"{SOIL_DYNAMIC_BEARING} must be 1 (paper) or 0 (without N_c)")
+        given["dynamic_bearing"] = "paper" if flag else "without-nc"
     return Soil(**given) if given else None
 
 
@@ -580,6 +589,7 @@ def _option_rows(model: LineModel, dt: float, options: Mapping[str, object]) -> 
                  "# padeye (it warns), so MoorDyn runs this deck as a line without soil."]
         values.update({option: _fmt(getattr(model.soil, field))
                        for option, field in SOIL_OPTIONS.items()})
+        values[SOIL_DYNAMIC_BEARING] = "1" if model.soil.dynamic_bearing == "paper" else "0"
     lower = {name.lower(): name for name in values}
     for name, value in options.items():
         values.pop(lower.get(name.lower(), name), None)
