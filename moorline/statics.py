@@ -12,6 +12,7 @@ import numpy as np
 from .catenary import initial_positions
 from .errors import ConvergenceError
 from .forces.assembly import LineForces, StaticForces
+from .kernels.assembly import line_forces
 from .mesh import Mesh, discretise
 from .model import LineModel
 from .newton import (MAX_STEP, TOLERANCE, damped_step, force_scale, has_converged,
@@ -29,7 +30,7 @@ def static_forces(model: LineModel, mesh: Mesh, positions: np.ndarray) -> Static
 
 def solve_static(model: LineModel, fairlead=None, *, mesh: Mesh | None = None,
                  initial: np.ndarray | None = None, tolerance: float = TOLERANCE,
-                 max_iterations: int = 200) -> LineResult:
+                 max_iterations: int = 200, backend: str = "auto") -> LineResult:
     """Static equilibrium of ``model`` with its fairlead at ``fairlead``.
 
     Parameters
@@ -43,6 +44,7 @@ def solve_static(model: LineModel, fairlead=None, *, mesh: Mesh | None = None,
         used instead (a slack segment gives Newton no stiffness to start from).
     tolerance : float  converged when the largest nodal force residual is at most
         ``tolerance`` times the largest segment tension.
+    backend : str  "auto" (default), "numba" or "numpy" (see :mod:`moorline.kernels`).
 
     Raises
     ------
@@ -53,7 +55,7 @@ def solve_static(model: LineModel, fairlead=None, *, mesh: Mesh | None = None,
     y = None if initial is None else _warm_start(model, mesh, np.array(initial, float), fairlead)
     if y is None:
         y = initial_positions(model, mesh, fairlead)
-    forces = LineForces(model, mesh)
+    forces = line_forces(model, mesh, backend)
     state = forces.static(y)
     max_step = MAX_STEP * float(np.max(mesh.length))
     damping = 1.0

@@ -6,13 +6,16 @@ each internal step is solved by Newton-Raphson on the block-banded system (Eq. 2
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..errors import ConfigError, ConvergenceError
-from ..forces.assembly import DynamicForces, LineForces
+from ..forces.assembly import LineForces
+from ..kernels import resolve_backend
+from ..kernels.assembly import line_forces
 from ..mesh import Mesh, discretise
 from ..model import LineModel
 from ..newton import MAX_STEP, TOLERANCE
@@ -81,6 +84,10 @@ class LineSimulator:
     max_iterations : int  Newton iterations per step before the step is retried.
     max_halvings : int  times a failed step is retried with half the step.
     mesh : Mesh, optional  defaults to ``discretise(model)``.
+    backend : str  "auto" (default: the compiled kernels of :mod:`moorline.kernels` when
+        numba imports, else the numpy reference with one warning), "numba" or "numpy".
+        Both give the same solver work and results to rounding (the tests hold them to
+        1e-9).
 
     Attributes
     ----------
@@ -91,7 +98,7 @@ class LineSimulator:
     def __init__(self, model: LineModel, *, dt_max: float = DEFAULT_DT_MAX,
                  scheme: str = DEFAULT_SCHEME, rho_inf: float = DEFAULT_RHO_INF,
                  tolerance: float = TOLERANCE, max_iterations: int = 25,
-                 max_halvings: int = 6, mesh: Mesh | None = None):
+                 max_halvings: int = 6, mesh: Mesh | None = None, backend: str = "auto"):
         if not (isinstance(dt_max, (int, float)) and math.isfinite(dt_max) and dt_max > 0):
             raise ConfigError("dt_max", dt_max, "must be a positive number of seconds")
         if not (isinstance(tolerance, (int, float)) and 0 < tolerance < 1):
@@ -103,7 +110,13 @@ class LineSimulator:
         self.tolerance = float(tolerance)
         self.max_iterations = int(max_iterations)
         self.max_halvings = int(max_halvings)
-        self.forces = LineForces(model, self.mesh)
+        self.backend = resolve_backend(backend)
+        self.forces: LineForces = line_forces(model, self.mesh, self.backend)
+        if self.backend == "numba":
+            from ..kernels.dynamics import newton_step as compiled_step
+            self._step = functools.partial(compiled_step, self.forces.line)
+        else:
+            self._step = functools.partial(newton_step, self.forces)
         self._max_step = MAX_STEP * float(np.min(self.mesh.length))
         self._state: SimulatorState | None = None
         self._result: LineResult | None = None
@@ -113,7 +126,8 @@ class LineSimulator:
     # ---------------------------------------------------------------- public API
     def initialise(self, fairlead=None, *, time: float = 0.0) -> LineResult:
         """Start at rest from the static equilibrium with the fairlead at ``fairlead``."""
-        static = solve_static(self.model, fairlead, mesh=self.mesh, tolerance=self.tolerance)
+        static = solve_static(self.model, fairlead, mesh=self.mesh, tolerance=self.tolerance,
+                              backend=self.backend)
         forces = self.forces.static(static.positions, float(time))
         zeros = np.zeros_like(static.positions)
         soil = forces.soil if forces.soil is not None else np.zeros((self.mesh.n_segments, 3))
@@ -224,21 +238,19 @@ class LineSimulator:
         work, and raise ConvergenceError if it failed."""
         settings = StepSettings(self.tolerance, self.max_iterations, self._max_step,
                                 damped_after)
-        out = newton_step(self.forces, self.scheme, state, t1, path(t1), settings)
+        out = self._step(self.scheme, state, t1, path(t1), settings)
         self.stats.evaluations += out.evaluations
         self.stats.factorisations += out.factorisations
         if not out.converged:
             raise ConvergenceError(f"Newton did not converge at t = {t1:.6g} s",
                                    iterations=out.iterations, residual=out.residual, time=t1)
         self.stats.steps += 1
-        return out.state, self._result_of(out.state, out.forces, out.state.accelerations,
-                                          out.iterations, out.residual)
+        return out.state, self._result_of(out.state, out.tension, out.node_force,
+                                          out.embedded_fraction, out.iterations, out.residual)
 
-    def _result_of(self, state: SimulatorState, forces: DynamicForces, accel: np.ndarray,
-                   iterations: int, residual: float) -> LineResult:
-        node_force = forces.total - np.einsum("nij,nj->ni", forces.mass, accel)
-        return line_result(state.positions, forces.tension, node_force,
-                           forces.embedment.fraction, self.mesh.length,
+    def _result_of(self, state: SimulatorState, tension: np.ndarray, node_force: np.ndarray,
+                   fraction: np.ndarray, iterations: int, residual: float) -> LineResult:
+        return line_result(state.positions, tension, node_force, fraction, self.mesh.length,
                            self.model.environment.mudline, iterations=iterations,
                            residual=residual, time=state.time,
                            velocities=state.velocities.copy())
@@ -248,5 +260,6 @@ class LineSimulator:
         zero = np.zeros((self.mesh.n_segments, 3))
         forces = self.forces.dynamic(state.positions, state.velocities, state.soil, zero,
                                      state.time)
-        return self._result_of(state, forces, state.accelerations, 0, 0.0)
-
+        node_force = forces.total - np.einsum("nij,nj->ni", forces.mass, state.accelerations)
+        return self._result_of(state, forces.tension, node_force, forces.embedment.fraction,
+                               0, 0.0)

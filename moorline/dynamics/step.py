@@ -51,19 +51,24 @@ class StepOutcome:
     ----------
     converged : bool
     state : SimulatorState or None  the state at the step's end (None unless converged).
-    forces : DynamicForces or None  the loads at the step's end (None unless converged).
     iterations : Newton iterations taken.
     residual : [N]  largest residual reached.
     evaluations, factorisations : the work done (see :class:`SolverStats`).
+    node_force : ndarray (n_nodes, 3) or None  [N]  F - M a of every node at the step's end
+        (its end rows are the reactions).
+    tension : ndarray (n_seg,) or None  [N]  segment tensions at the step's end.
+    embedded_fraction : ndarray (n_seg,) or None  at the step's end.
     """
 
     converged: bool
     state: SimulatorState | None
-    forces: DynamicForces | None
     iterations: int
     residual: float
     evaluations: int
     factorisations: int
+    node_force: np.ndarray | None = None
+    tension: np.ndarray | None = None
+    embedded_fraction: np.ndarray | None = None
 
 
 @dataclass
@@ -156,7 +161,9 @@ def newton_step(forces: LineForces, scheme: Scheme, state: SimulatorState, t1: f
                 evaluations += 1
             soil = end.soil if end.soil is not None else state.soil
             new = SimulatorState(t1, it.y, it.v, it.a, soil.copy())
-            return StepOutcome(True, new, end, iteration, res_max, evaluations, factorisations)
+            node_force = end.total - np.einsum("nij,nj->ni", end.mass, it.a)
+            return StepOutcome(True, new, iteration, res_max, evaluations, factorisations,
+                               node_force, end.tension, end.embedment.fraction)
         if iteration == settings.max_iterations or not np.isfinite(res_max):
             break
         jac = problem.jacobian(it.forces)
@@ -179,7 +186,7 @@ def newton_step(forces: LineForces, scheme: Scheme, state: SimulatorState, t1: f
         y1[1:-1] += step
         it = problem.evaluate(y1)
         evaluations += 1
-    return StepOutcome(False, None, None, iteration, res_max, evaluations, factorisations)
+    return StepOutcome(False, None, iteration, res_max, evaluations, factorisations)
 
 
 def active_set_correction(mesh: Mesh, jac: BlockTridiagonal, residual: np.ndarray,

@@ -1,0 +1,429 @@
+"""Compiled loads and Jacobians of the line (numba), the same arithmetic as the numpy
+reference in :mod:`moorline.forces` (Eq. 2-25 and 30-31, Xiong et al. 2016).
+
+Every function works on the packed arrays of :class:`moorline.kernels.line.KernelLine`
+(``seg``, ``node``, ``par``, the current profile ``cz``, ``cvel``) and writes into
+preallocated outputs, so that a Newton iteration allocates nothing. Block-tridiagonal
+Jacobians are three arrays: ``diag`` (n_nodes, 3, 3), ``upper`` and ``lower`` (n_seg, 3, 3)
+as :class:`moorline.banded.BlockTridiagonal`. No fastmath: the results are deterministic
+and a restored state replays bit for bit.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..forces.seabed import DAMPING_ONSET as SEABED_ONSET
+from ..forces.soil import VERTICAL_GUARD
+from ..forces.tension import DAMPING_ONSET as TENSION_ONSET
+from .layout import (AREA, BED_C, BED_K, CAN, CAT, CDN, CDT, DAMP, DAMPED, DIAM, E_N, E_T, EA,
+                     HAS_CAT, HAS_CURRENT, HAS_SOIL, MASS, MUDLINE, NC, NC_DYNAMIC, RHO, SLIP,
+                     SU0, SU_K, WEIGHT, L)
+
+
+@njit(cache=True)
+def dot3(a0, a1, a2, b0, b1, b2):
+    """``a . b`` summed as numpy's einsum sums three terms, ``(a0 b0 + a2 b2) + a1 b1``
+    (so that the kernels reproduce the reference bit for bit)."""
+    return (a0 * b0 + a2 * b2) + a1 * b1
+
+
+@njit(cache=True)
+def geometry(y, delta, length, tau):
+    """Chords ``delta``, lengths and unit tangents of every segment (SegmentGeometry)."""
+    for j in range(len(length)):
+        dx = y[j + 1, 0] - y[j, 0]
+        dy = y[j + 1, 1] - y[j, 1]
+        dz = y[j + 1, 2] - y[j, 2]
+        delta[j, 0], delta[j, 1], delta[j, 2] = dx, dy, dz
+        ln = math.sqrt(dot3(dx, dy, dz, dx, dy, dz))
+        length[j] = ln
+        tau[j, 0], tau[j, 1], tau[j, 2] = dx / ln, dy / ln, dz / ln
+
+
+@njit(cache=True)
+def embedment(y, seg, par, fraction, strength, dstrength):
+    """Embedded fraction, integrated shear strength I [Pa m] and dI/dz of the two end nodes
+    of every segment (:func:`moorline.forces.soil.embedment`)."""
+    n_seg = len(fraction)
+    mud = par[MUDLINE]
+    any_below = False
+    if par[HAS_SOIL] != 0.0:
+        for i in range(n_seg + 1):
+            if mud - y[i, 2] > 0.0:
+                any_below = True
+                break
+    if not any_below:
+        fraction[:] = 0.0
+        strength[:] = 0.0
+        dstrength[:, :] = 0.0
+        return
+    k = par[SU_K]
+    for j in range(n_seg):
+        s_a = mud - y[j, 2]
+        s_b = mud - y[j + 1, 2]
+        hi = max(s_a, s_b)
+        lo = min(s_a, s_b)
+        crossing = hi > 0.0 and lo < 0.0
+        inv_span = 1.0 / (hi - lo) if crossing else 0.0
+        if crossing:
+            frac = hi * inv_span
+        else:
+            frac = 1.0 if lo >= 0.0 else 0.0
+        ln = seg[j, L]
+        mean_su = par[SU0] + 0.5 * k * (max(hi, 0.0) + max(lo, 0.0))
+        fraction[j] = frac
+        strength[j] = ln * frac * mean_su
+        inv2 = inv_span * inv_span
+        d_hi = ln * (-lo * inv2 * mean_su + frac * 0.5 * k * (1.0 if hi > 0.0 else 0.0))
+        d_lo = ln * (hi * inv2 * mean_su + frac * 0.5 * k * (1.0 if lo > 0.0 else 0.0))
+        if s_a >= s_b:
+            dstrength[j, 0], dstrength[j, 1] = -d_hi, -d_lo
+        else:
+            dstrength[j, 0], dstrength[j, 1] = -d_lo, -d_hi
+
+
+@njit(cache=True)
+def add_spring(diag, upper, lower, j, k):
+    """Add the blocks of a segment pulling its nodes along k: (-k, k, k, -k) (as
+    :func:`moorline.forces.tension._spring_blocks`)."""
+    for p in range(3):
+        for q in range(3):
+            diag[j, p, q] -= k[p, q]
+            diag[j + 1, p, q] -= k[p, q]
+            upper[j, p, q] += k[p, q]
+            lower[j, p, q] += k[p, q]
+
+
+@njit(cache=True)
+def _pull(j, t, axial, length, tau, tt, pr, k, effect, diag, upper, lower):
+    """Segment j's tension t: its nodal forces (Eq. 3) into ``effect[0]`` and its stiffness
+    ``K = axial tau tau^T + (T/l)(I - tau tau^T)`` (Eq. 15-17) into the blocks; leaves
+    ``tau tau^T`` in ``tt`` and ``I - tau tau^T`` in ``pr``."""
+    geo = t / length[j]
+    for p in range(3):
+        for q in range(3):
+            tt[p, q] = tau[j, p] * tau[j, q]
+            pr[p, q] = (1.0 if p == q else 0.0) - tt[p, q]
+            k[p, q] = axial * tt[p, q] + geo * pr[p, q]
+    add_spring(diag, upper, lower, j, k)
+    for p in range(3):
+        effect[0, j, p] += t * tau[j, p]
+        effect[0, j + 1, p] -= t * tau[j, p]
+
+
+@njit(cache=True)
+def _add_lumped(diag, upper, lower, j, ga, gb):
+    """Add the blocks of a segment force G lumped half on each end node, given dG/dy_a and
+    dG/dy_b (:func:`moorline.forces.lumped_blocks`)."""
+    for p in range(3):
+        for q in range(3):
+            diag[j, p, q] += 0.5 * ga[p, q]
+            diag[j + 1, p, q] += 0.5 * gb[p, q]
+            upper[j, p, q] += 0.5 * gb[p, q]
+            lower[j, p, q] += 0.5 * ga[p, q]
+
+
+@njit(cache=True)
+def _accumulate(total, term):
+    """``total += term`` for (n, 3, 3) blocks (one effect's diagonal added whole, so that
+    the sum is the reference's sum of effects, bit for bit)."""
+    for i in range(total.shape[0]):
+        for p in range(3):
+            for q in range(3):
+                total[i, p, q] += term[i, p, q]
+
+
+@njit(cache=True)
+def _current(cz, cvel, z, out):
+    """Current velocity at height z by linear interpolation (numpy.interp, Current.at)."""
+    for c in range(3):
+        out[c] = np.interp(z, cz, cvel[:, c])
+
+
+@njit(cache=True)
+def _seabed(y, v, node, par, damped, effect, jy_d, jv_d):
+    """Penalty contact with a rigid mudline (:func:`moorline.forces.seabed.seabed_load`),
+    with its damping (fading in over SEABED_ONSET) when ``damped``, ``v`` the velocities."""
+    mud = par[MUDLINE]
+    for i in range(len(y)):
+        pen = mud - y[i, 2]
+        if pen > 0.0:
+            stiff = par[BED_K] * node[i, AREA]
+            if not damped:
+                effect[4, i, 2] = stiff * pen
+                jy_d[i, 2, 2] += -stiff
+                continue
+            onset = min(max(pen / SEABED_ONSET, 0.0), 1.0)
+            damping = par[BED_C] * node[i, AREA] * onset
+            effect[4, i, 2] = stiff * pen - damping * v[i, 2]
+            dz = -stiff
+            if pen < SEABED_ONSET:
+                dz = dz + par[BED_C] * node[i, AREA] * v[i, 2] / SEABED_ONSET
+            jy_d[i, 2, 2] += dz
+            jv_d[i, 2, 2] += -damping
+
+
+@njit(cache=True)
+def dynamic_loads(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
+                  delta, length, tau, fraction, strength, dstrength,
+                  tension, effect, force, jy_d, jy_u, jy_l, jv_d, jv_u, jv_l, mass, soil1):
+    """Every load of Eq. 26 at positions ``y`` and velocities ``v`` (LineForces.dynamic).
+
+    Outputs: the geometry and embedment; ``tension`` (n_seg,); ``effect`` (5, n_nodes, 3)
+    the nodal force of the tension, weight, drag, soil and seabed; ``force`` their total;
+    dF/dy in ``jy_*``, dF/dv in ``jv_*``; ``mass`` (n_nodes, 3, 3); ``soil1`` the
+    return-mapped segment soil forces (the slider state, zero without soil).
+    """
+    n_seg = len(length)
+    n = n_seg + 1
+    geometry(y, delta, length, tau)
+    embedment(y, seg, par, fraction, strength, dstrength)
+    effect[:, :, :] = 0.0
+    jy_d[:, :, :] = 0.0
+    jy_u[:, :, :] = 0.0
+    jy_l[:, :, :] = 0.0
+    jv_d[:, :, :] = 0.0
+    jv_u[:, :, :] = 0.0
+    jv_l[:, :, :] = 0.0
+    mass[:, :, :] = 0.0
+    soil1[:, :] = 0.0
+    damped = par[DAMPED] != 0.0
+    rho = par[RHO]
+    has_soil = par[HAS_SOIL] != 0.0
+    tmp = np.zeros((n, 3, 3))
+    k = np.empty((3, 3))
+    kt = np.empty((3, 3))
+    tt = np.empty((3, 3))
+    pr = np.empty((3, 3))
+    u = np.zeros(3)
+    vn = np.empty(3)
+    w = np.empty(3)
+    tn = np.empty(3)
+    sg = np.empty(3)
+    # tension (Eq. 2-3, 15-17) into the Jacobian accumulators first
+    for j in range(n_seg):
+        ln, ea, c = seg[j, L], seg[j, EA], seg[j, DAMP]
+        strain = length[j] / ln - 1.0
+        t = ea * max(strain, 0.0)
+        rate = 0.0
+        onset = 0.0
+        if damped:
+            rate = dot3(v[j + 1, 0] - v[j, 0], v[j + 1, 1] - v[j, 1], v[j + 1, 2] - v[j, 2],
+                        tau[j, 0], tau[j, 1], tau[j, 2]) / ln
+            onset = min(max(strain / TENSION_ONSET, 0.0), 1.0)
+            t = max(t + c * rate * onset, 0.0)
+        tension[j] = t
+        active = strain > 0.0 and t > 0.0
+        fading = active and strain < TENSION_ONSET
+        axial = (ea if active else 0.0) / ln
+        if damped:
+            axial += (c * rate / TENSION_ONSET if fading else 0.0) / ln
+        _pull(j, t, axial, length, tau, tt, pr, k, effect, jy_d, jy_u, jy_l)
+        if damped:
+            cc = (onset if active else 0.0) * c / ln
+            for p in range(3):
+                for q in range(3):
+                    k[p, q] = cc * tt[p, q]
+            add_spring(jv_d, jv_u, jv_l, j, k)
+    # weight (Eq. 4)
+    for i in range(n):
+        effect[1, i, 2] = -node[i, WEIGHT]
+    # drag (Eq. 5) and added mass (Eq. 7)
+    for j in range(n_seg):
+        wet = 1.0 - fraction[j]
+        if par[HAS_CURRENT] != 0.0:
+            _current(cz, cvel, 0.5 * (y[j, 2] + y[j + 1, 2]), u)
+        for p in range(3):
+            w[p] = u[p] - 0.5 * (v[j, p] + v[j + 1, p])
+        vt = dot3(w[0], w[1], w[2], tau[j, 0], tau[j, 1], tau[j, 2])
+        for p in range(3):
+            vn[p] = w[p] - vt * tau[j, p]
+        speed = math.sqrt(dot3(vn[0], vn[1], vn[2], vn[0], vn[1], vn[2]))
+        q_ = 0.5 * rho * seg[j, DIAM] * seg[j, L] * wet
+        cn, ct = q_ * seg[j, CDN], q_ * seg[j, CDT]
+        safe = speed if speed > 0 else 1.0
+        avt = abs(vt)
+        for p in range(3):
+            f = (cn * speed) * vn[p] + (ct * avt * vt) * tau[j, p]
+            effect[2, j, p] += 0.5 * f
+            effect[2, j + 1, p] += 0.5 * f
+        half_vol = 0.5 * rho * np.pi * seg[j, DIAM] ** 2 / 4.0 * seg[j, L] * wet
+        an, at = half_vol * seg[j, CAN], half_vol * seg[j, CAT]
+        for p in range(3):
+            for q in range(3):
+                tt[p, q] = tau[j, p] * tau[j, q]
+                pr[p, q] = (1.0 if p == q else 0.0) - tt[p, q]
+                d = -0.25 * (cn * (speed * pr[p, q] + vn[p] * vn[q] / safe)
+                             + (2.0 * ct * avt) * tt[p, q])
+                tmp[j, p, q] += d
+                tmp[j + 1, p, q] += d
+                jv_u[j, p, q] += d
+                jv_l[j, p, q] += d
+                m = an * pr[p, q]
+                if par[HAS_CAT] != 0.0:
+                    m += at * tt[p, q]
+                mass[j, p, q] += m
+                mass[j + 1, p, q] += m
+    for i in range(n):
+        for p in range(3):
+            mass[i, p, p] += node[i, MASS]
+    _accumulate(jv_d, tmp)
+    if has_soil:
+        tmp[:, :, :] = 0.0
+        # elastic-perfectly-plastic sliders (Eq. 30-31)
+        slip = par[SLIP]
+        for j in range(n_seg):
+            cap_t = par[E_T] * seg[j, DIAM] * strength[j]
+            cap_n = par[E_N] * par[NC_DYNAMIC] * seg[j, DIAM] * strength[j]
+            k_t, k_n = cap_t / slip, cap_n / slip
+            for p in range(3):
+                sg[p] = soil0[j, p] - k_t * mid_disp[j, p]
+                w[p] = soil0[j, p] - k_n * mid_disp[j, p]
+            trial_t = dot3(sg[0], sg[1], sg[2], tau[j, 0], tau[j, 1], tau[j, 2])
+            for p in range(3):
+                for q in range(3):
+                    tt[p, q] = tau[j, p] * tau[j, q]
+                    pr[p, q] = (1.0 if p == q else 0.0) - tt[p, q]
+            for p in range(3):
+                tn[p] = dot3(pr[p, 0], pr[p, 1], pr[p, 2], w[0], w[1], w[2])
+            f_t = min(max(trial_t, -cap_t), cap_t)
+            norm_n = math.sqrt(dot3(tn[0], tn[1], tn[2], tn[0], tn[1], tn[2]))
+            sliding = norm_n > cap_n
+            safe = norm_n if norm_n > 0 else 1.0
+            scale = cap_n / safe if sliding else 1.0
+            stick = 1.0 if abs(trial_t) < cap_t else 0.0
+            for p in range(3):
+                sg[p] = f_t * tau[j, p] + scale * tn[p]
+                soil1[j, p] = sg[p]
+                effect[3, j, p] += 0.5 * sg[p]
+                effect[3, j + 1, p] += 0.5 * sg[p]
+            for p in range(3):
+                for q in range(3):
+                    radial = (tn[p] / safe) * (tn[q] / safe) if sliding else 0.0
+                    kt[p, q] = 0.5 * (-(stick * k_t) * tt[p, q]
+                                      - (scale * k_n) * (pr[p, q] - radial))
+            _add_lumped(tmp, jy_u, jy_l, j, kt, kt)
+        _accumulate(jy_d, tmp)
+    else:
+        _seabed(y, v, node, par, True, effect, jy_d, jv_d)
+    for i in range(n):
+        for p in range(3):
+            force[i, p] = (((effect[0, i, p] + effect[1, i, p]) + effect[2, i, p])
+                           + effect[3, i, p]) + effect[4, i, p]
+
+
+@njit(cache=True)
+def static_loads(y, seg, node, par, cz, cvel, delta, length, tau, fraction, strength,
+                 dstrength, tension, effect, force, j_d, j_u, j_l, soil):
+    """Every static load at ``y`` (LineForces.static) and dF/dy in ``j_*`` (Eq. 15-25).
+
+    ``effect`` (5, n_nodes, 3): the tension, weight, current drag, soil and seabed forces;
+    ``soil`` the segment soil forces (zero without soil).
+    """
+    n_seg = len(length)
+    n = n_seg + 1
+    geometry(y, delta, length, tau)
+    embedment(y, seg, par, fraction, strength, dstrength)
+    effect[:, :, :] = 0.0
+    j_d[:, :, :] = 0.0
+    j_u[:, :, :] = 0.0
+    j_l[:, :, :] = 0.0
+    soil[:, :] = 0.0
+    tmp = np.zeros((n, 3, 3))
+    k = np.empty((3, 3))
+    ka = np.empty((3, 3))
+    tt = np.empty((3, 3))
+    pr = np.empty((3, 3))
+    u = np.zeros(3)
+    vn = np.empty(3)
+    nrm = np.empty(3)
+    dn = np.empty((3, 3))
+    dstr = np.empty(3)
+    dten = np.empty(3)
+    gt = np.empty(3)
+    for j in range(n_seg):
+        ln, ea = seg[j, L], seg[j, EA]
+        strain = length[j] / ln - 1.0
+        t = ea * max(strain, 0.0)
+        tension[j] = t
+        active = strain > 0.0 and t > 0.0
+        axial = (ea if active else 0.0) / ln
+        if not active:
+            axial = ea / ln          # the slack tangent (tension_load's slack_tangent)
+        _pull(j, t, axial, length, tau, tt, pr, k, effect, j_d, j_u, j_l)
+    for i in range(n):
+        effect[1, i, 2] = -node[i, WEIGHT]
+    if par[HAS_CURRENT] != 0.0:
+        rho = par[RHO]
+        for j in range(n_seg):
+            _current(cz, cvel, 0.5 * (y[j, 2] + y[j + 1, 2]), u)
+            vt = dot3(u[0], u[1], u[2], tau[j, 0], tau[j, 1], tau[j, 2])
+            for p in range(3):
+                vn[p] = u[p] - vt * tau[j, p]
+            speed = math.sqrt(dot3(vn[0], vn[1], vn[2], vn[0], vn[1], vn[2]))
+            q_ = 0.5 * rho * seg[j, DIAM] * seg[j, L] * (1.0 - fraction[j])
+            cn, ct = q_ * seg[j, CDN], q_ * seg[j, CDT]
+            for p in range(3):
+                f = (cn * speed) * vn[p] + (ct * abs(vt) * vt) * tau[j, p]
+                effect[2, j, p] += 0.5 * f
+                effect[2, j + 1, p] += 0.5 * f
+    if par[HAS_SOIL] != 0.0:
+        # Eq. 18-25: friction C tanh(T/C) toward the padeye, bearing along the normal
+        g2 = VERTICAL_GUARD * VERTICAL_GUARD
+        for j in range(n_seg):
+            a = par[E_T] * seg[j, DIAM]
+            b = par[E_N] * par[NC] * seg[j, DIAM]
+            tz = tau[j, 2]
+            r = math.sqrt(1.0 - tz * tz + g2)
+            for p in range(3):
+                nrm[p] = ((1.0 if p == 2 else 0.0) - tz * tau[j, p]) / r
+            for p in range(3):
+                up = (1.0 if p == 2 else 0.0) - tz * tau[j, p]
+                for q in range(3):
+                    du = -(tau[j, p] * (1.0 if q == 2 else 0.0) + tz * (1.0 if p == q else 0.0))
+                    dn[p, q] = du / r + (up * (tz / r ** 3)) * (1.0 if q == 2 else 0.0)
+            cap = a * strength[j]
+            t = tension[j]
+            if cap > 0:
+                ratio = t / cap
+                th = math.tanh(ratio)
+                sech2 = 1.0 - th ** 2
+            else:
+                ratio = t / 1.0
+                th = 0.0
+                sech2 = 0.0
+            friction = cap * th
+            df_dcap = th - ratio * sech2
+            bearing = b * strength[j]
+            # dT/dy_b of the segment (tension_gradient)
+            taut = length[j] > seg[j, L]
+            gk = seg[j, EA] / seg[j, L] if taut else 0.0
+            for p in range(3):
+                gt[p] = gk * tau[j, p]
+                soil[j, p] = -friction * tau[j, p] + bearing * nrm[p]
+                effect[3, j, p] += 0.5 * soil[j, p]
+                effect[3, j + 1, p] += 0.5 * soil[j, p]
+                dstr[p] = -(a * df_dcap) * tau[j, p] + b * nrm[p]
+                dten[p] = -sech2 * tau[j, p]
+            for p in range(3):
+                for q in range(3):
+                    tt[p, q] = tau[j, p] * tau[j, q]
+                    pr[p, q] = ((1.0 if p == q else 0.0) - tt[p, q]) / length[j]
+            for p in range(3):
+                for q in range(3):
+                    chain = dot3(dn[p, 0], dn[p, 1], dn[p, 2], pr[0, q], pr[1, q], pr[2, q])
+                    d_dir = -friction * pr[p, q] + bearing * chain
+                    ez = 1.0 if q == 2 else 0.0
+                    k[p, q] = (dstr[p] * (dstrength[j, 1] * ez) + dten[p] * gt[q]) + d_dir
+                    ka[p, q] = (dstr[p] * (dstrength[j, 0] * ez) - dten[p] * gt[q]) - d_dir
+            _add_lumped(tmp, j_u, j_l, j, ka, k)
+        _accumulate(j_d, tmp)
+    else:
+        _seabed(y, y, node, par, False, effect, j_d, j_d)
+    for i in range(n):
+        for p in range(3):
+            force[i, p] = (((effect[0, i, p] + effect[1, i, p]) + effect[3, i, p])
+                           + effect[4, i, p]) + effect[2, i, p]

@@ -1,0 +1,392 @@
+"""The compiled Newton iteration of one time step, the counterpart of
+:func:`moorline.dynamics.step.newton_step` (the same iteration, decisions and work counts):
+plain corrections solved as an active set of taut and slack segments, a correction that
+undoes the last halved, damped corrections after ``damped_after`` iterations, and the
+loads at the step's end. One call solves one step; :func:`advance` solves the internal
+steps of one call of ``LineSimulator.advance`` until one fails.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..dynamics.step import STATE_PASSES
+from ..newton import MIN_DAMPING, REVERSAL_COSINE
+from .layout import EA, HAS_SOIL, HEAVIEST, L
+from .loads import add_spring, dot3, dynamic_loads
+from .lu import factor, solve
+
+# status codes of newton_step
+CONVERGED, NOT_CONVERGED = 0, 1
+# entries of ``scheme``: alpha_m, alpha_f, beta, gamma; of ``settings``:
+TOL, MAX_IT, MAX_STEP, DAMPED_AFTER = range(4)
+
+
+@njit(cache=True)
+def _force_scale(tension, heaviest):
+    big = tension[0]
+    for j in range(1, len(tension)):
+        if tension[j] > big:
+            big = tension[j]
+    return max(big, heaviest, 1.0)
+
+
+@njit(cache=True)
+def _largest(res):
+    big = 0.0
+    for i in range(res.shape[0]):
+        for p in range(3):
+            a = abs(res[i, p])
+            if a != a:
+                return a
+            if a > big:
+                big = a
+    return big
+
+
+@njit(cache=True)
+def _norm(x):
+    s = 0.0
+    for i in range(x.shape[0]):
+        for p in range(3):
+            s += x[i, p] * x[i, p]
+    return math.sqrt(s)
+
+
+@njit(cache=True)
+def newton_step(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
+                seg, node, par, cz, cvel,
+                y1, v1, a1, soil1, node_force, tension, fraction):
+    """Solve one step of length ``dt`` [s] from (y0, v0, a0, soil0); ``fairlead`` (3, 3):
+    the fairlead's position, velocity and acceleration at the step's end.
+
+    On success writes the end state into y1, v1, a1, soil1 and the result arrays
+    (node_force = F - M a at the end, tension, embedded fraction).
+
+    Returns (status, iterations, largest residual, evaluations, factorisations).
+    """
+    n = y0.shape[0]
+    n_seg = n - 1
+    m = n - 2
+    alpha_m, alpha_f, beta, gamma = scheme[0], scheme[1], scheme[2], scheme[3]
+    tol, max_it, max_step = settings[TOL], int(settings[MAX_IT]), settings[MAX_STEP]
+    damped_after = int(settings[DAMPED_AFTER])
+    heaviest = par[HEAVIEST]
+    has_soil = par[HAS_SOIL] != 0.0
+    # workspace
+    delta = np.empty((n_seg, 3))
+    length = np.empty(n_seg)
+    tau = np.empty((n_seg, 3))
+    strength = np.empty(n_seg)
+    dstrength = np.empty((n_seg, 2))
+    effect = np.empty((5, n, 3))
+    force = np.empty((n, 3))
+    jy_d = np.empty((n, 3, 3))
+    jy_u = np.empty((n_seg, 3, 3))
+    jy_l = np.empty((n_seg, 3, 3))
+    jv_d = np.empty((n, 3, 3))
+    jv_u = np.empty((n_seg, 3, 3))
+    jv_l = np.empty((n_seg, 3, 3))
+    mass = np.empty((n, 3, 3))
+    j_d = np.empty((n, 3, 3))
+    j_u = np.empty((n_seg, 3, 3))
+    j_l = np.empty((n_seg, 3, 3))
+    s_d = np.empty((n, 3, 3))
+    s_u = np.empty((n_seg, 3, 3))
+    s_l = np.empty((n_seg, 3, 3))
+    c_d = np.empty((n, 3, 3))
+    c_u = np.empty((n_seg, 3, 3))
+    c_l = np.empty((n_seg, 3, 3))
+    lu = np.empty((max(m, 1), 3, 3))
+    piv = np.empty((max(m, 1), 3), dtype=np.int64)
+    w = np.empty((max(m, 1), 3, 3))
+    res = np.empty((m, 3))
+    rhs = np.empty((m, 3))
+    step = np.empty((m, 3))
+    prev = np.empty((m, 3))
+    trial = np.empty((m, 3))
+    change = np.empty((n, 3))
+    y_g = np.empty((n, 3))
+    v_g = np.empty((n, 3))
+    a_g = np.empty((n, 3))
+    mid0 = np.empty((n_seg, 3))
+    mid_disp = np.empty((n_seg, 3))
+    pred = np.empty((n, 3))
+    y_it = np.empty((n, 3))
+    y_base = np.empty((n, 3))
+    full = np.empty((n, 3))
+    assumed = np.empty(n_seg, dtype=np.bool_)
+    after = np.empty(n_seg, dtype=np.bool_)
+    k = np.empty((3, 3))
+
+    for j in range(n_seg):
+        for p in range(3):
+            mid0[j, p] = 0.5 * (y0[j, p] + y0[j + 1, p])
+    c_pred = dt * dt * (0.5 - beta)
+    c_start = beta * dt * dt
+    for i in range(n):
+        for p in range(3):
+            pred[i, p] = y0[i, p] + dt * v0[i, p] + c_pred * a0[i, p]
+            y_it[i, p] = pred[i, p] + c_start * a0[i, p]
+    for p in range(3):
+        y_it[0, p] = y0[0, p]
+        y_it[n - 1, p] = fairlead[0, p]
+    c_a = 1.0 / (beta * dt * dt)
+    c_v = gamma / (beta * dt)
+    wf, wm = 1.0 - alpha_f, 1.0 - alpha_m
+
+    # ---- evaluate(y_it): a1, v1, loads at the alpha point, residual
+    evaluations = 0
+    factorisations = 0
+    iteration = 0
+    res_max = 0.0
+    has_prev = False
+    status = NOT_CONVERGED
+    need_eval = True
+    while True:
+        if need_eval:
+            _evaluate(y_it, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f,
+                      gamma, wf, wm, fairlead, seg, node, par, cz, cvel, a1, v1, y_g, v_g,
+                      a_g, mid_disp, delta, length, tau, fraction, strength, dstrength,
+                      tension, effect, force, jy_d, jy_u, jy_l, jv_d, jv_u, jv_l, mass,
+                      soil1, res)
+            evaluations += 1
+            need_eval = False
+        res_max = _largest(res) if m > 0 else 0.0
+        if res_max <= tol * _force_scale(tension, heaviest):
+            status = CONVERGED
+            break
+        if iteration == max_it or not math.isfinite(res_max):
+            break
+        # Newton matrix
+        cv = wf * c_v
+        cm = wm * c_a
+        for i in range(n):
+            for p in range(3):
+                for q in range(3):
+                    j_d[i, p, q] = jy_d[i, p, q] * wf + jv_d[i, p, q] * cv - cm * mass[i, p, q]
+        for j in range(n_seg):
+            for p in range(3):
+                for q in range(3):
+                    j_u[j, p, q] = jy_u[j, p, q] * wf + jv_u[j, p, q] * cv
+                    j_l[j, p, q] = jy_l[j, p, q] * wf + jv_l[j, p, q] * cv
+        if damped_after >= 0 and iteration >= damped_after:
+            # Deuflhard's natural monotonicity test (moorline.newton.damped_step)
+            factorisations += 1
+            _floor(j_d, s_d)
+            if not factor(s_d, j_u, j_l, lu, piv, w):
+                break
+            for i in range(m):
+                for p in range(3):
+                    rhs[i, p] = -res[i, p]
+            solve(j_l, lu, piv, w, rhs, step)
+            longest = 0.0
+            for i in range(m):
+                rn = math.sqrt(step[i, 0] ** 2 + step[i, 1] ** 2 + step[i, 2] ** 2)
+                if rn > longest:
+                    longest = rn
+            if longest > max_step:
+                scale = max_step / longest
+                for i in range(m):
+                    for p in range(3):
+                        step[i, p] *= scale
+            size = _norm(step)
+            for i in range(n):
+                for p in range(3):
+                    y_base[i, p] = y_it[i, p]
+            lam = 1.0
+            while True:
+                for i in range(m):
+                    for p in range(3):
+                        y_it[i + 1, p] = y_base[i + 1, p] + lam * step[i, p]
+                _evaluate(y_it, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f,
+                          gamma, wf, wm, fairlead, seg, node, par, cz, cvel, a1, v1, y_g,
+                          v_g, a_g, mid_disp, delta, length, tau, fraction, strength,
+                          dstrength, tension, effect, force, jy_d, jy_u, jy_l, jv_d, jv_u,
+                          jv_l, mass, soil1, res)
+                evaluations += 1
+                for i in range(m):
+                    for p in range(3):
+                        rhs[i, p] = -res[i, p]
+                solve(j_l, lu, piv, w, rhs, trial)
+                if _norm(trial) <= (1.0 - 0.25 * lam) * size or lam <= MIN_DAMPING:
+                    break
+                lam = max(0.5 * lam, MIN_DAMPING)
+            iteration += 1
+            continue
+        # plain correction, solved as an active set of taut and slack segments
+        if not factor(j_d, j_u, j_l, lu, piv, w):
+            break
+        factorisations += 1
+        for i in range(m):
+            for p in range(3):
+                rhs[i, p] = -res[i, p]
+        solve(j_l, lu, piv, w, rhs, step)
+        for j in range(n_seg):
+            assumed[j] = tension[j] > 0.0
+        singular = False
+        for _ in range(STATE_PASSES):
+            same = True
+            for j in range(n_seg):
+                for p in range(3):
+                    d = delta[j, p]
+                    if j < n_seg - 1:
+                        d += wf * step[j, p]
+                    if j > 0:
+                        d -= wf * step[j - 1, p]
+                    k[0, p] = d
+                d2 = dot3(k[0, 0], k[0, 1], k[0, 2], k[0, 0], k[0, 1], k[0, 2])
+                after[j] = d2 > seg[j, L] ** 2
+                if after[j] != assumed[j]:
+                    same = False
+            if same:
+                break
+            for j in range(n_seg):
+                assumed[j] = after[j]
+            _model_change(seg, length, tau, tension, assumed, change, c_d, c_u, c_l, k)
+            for i in range(n):
+                for p in range(3):
+                    for q in range(3):
+                        s_d[i, p, q] = j_d[i, p, q] + c_d[i, p, q] * wf
+            for j in range(n_seg):
+                for p in range(3):
+                    for q in range(3):
+                        s_u[j, p, q] = j_u[j, p, q] + c_u[j, p, q] * wf
+                        s_l[j, p, q] = j_l[j, p, q] + c_l[j, p, q] * wf
+            if not factor(s_d, s_u, s_l, lu, piv, w):
+                singular = True
+                break
+            factorisations += 1
+            for i in range(m):
+                for p in range(3):
+                    rhs[i, p] = -(res[i, p] + change[i + 1, p])
+            solve(s_l, lu, piv, w, rhs, step)
+        if singular:
+            break
+        if has_prev:
+            dot = 0.0
+            for i in range(m):
+                for p in range(3):
+                    dot += step[i, p] * prev[i, p]
+            if dot < REVERSAL_COSINE * (_norm(step) * _norm(prev)):
+                for i in range(m):
+                    for p in range(3):
+                        step[i, p] = 0.5 * step[i, p]
+        for i in range(m):
+            for p in range(3):
+                prev[i, p] = step[i, p]
+        has_prev = True
+        for i in range(m):
+            for p in range(3):
+                y_it[i + 1, p] += step[i, p]
+        need_eval = True
+        iteration += 1
+
+    if status != CONVERGED:
+        return status, iteration, res_max, evaluations, factorisations
+    # the end state and the loads at the step's end
+    for i in range(n):
+        for p in range(3):
+            y1[i, p] = y_it[i, p]
+    if alpha_f != 0.0:
+        for j in range(n_seg):
+            for p in range(3):
+                mid_disp[j, p] = 0.5 * (y1[j, p] + y1[j + 1, p]) - mid0[j, p]
+        dynamic_loads(y1, v1, soil0, mid_disp, seg, node, par, cz, cvel, delta, length,
+                      tau, fraction, strength, dstrength, tension, effect, force, jy_d, jy_u,
+                      jy_l, jv_d, jv_u, jv_l, mass, soil1)
+        evaluations += 1
+    if not has_soil:
+        for j in range(n_seg):
+            for p in range(3):
+                soil1[j, p] = soil0[j, p]
+    for i in range(n):
+        for p in range(3):
+            node_force[i, p] = force[i, p] - dot3(mass[i, p, 0], mass[i, p, 1], mass[i, p, 2],
+                                                  a1[i, 0], a1[i, 1], a1[i, 2])
+    return status, iteration, res_max, evaluations, factorisations
+
+
+@njit(cache=True)
+def _evaluate(y1, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f, gamma, wf, wm,
+              fairlead, seg, node, par, cz, cvel, a1, v1, y_g, v_g, a_g, mid_disp, delta,
+              length, tau, fraction, strength, dstrength, tension, effect, force, jy_d, jy_u,
+              jy_l, jv_d, jv_u, jv_l, mass, soil1, res):
+    """The step's residual at end positions y1 (dynamics.step._StepProblem.evaluate)."""
+    n = y1.shape[0]
+    for i in range(n):
+        for p in range(3):
+            a1[i, p] = c_a * (y1[i, p] - pred[i, p])
+            v1[i, p] = v0[i, p] + dt * ((1.0 - gamma) * a0[i, p] + gamma * a1[i, p])
+    for p in range(3):
+        a1[0, p] = 0.0
+        v1[0, p] = 0.0
+        a1[n - 1, p] = fairlead[2, p]
+        v1[n - 1, p] = fairlead[1, p]
+    for i in range(n):
+        for p in range(3):
+            if alpha_f != 0.0:
+                y_g[i, p] = wf * y1[i, p] + alpha_f * y0[i, p]
+                v_g[i, p] = wf * v1[i, p] + alpha_f * v0[i, p]
+            else:
+                y_g[i, p] = y1[i, p]
+                v_g[i, p] = v1[i, p]
+            a_g[i, p] = wm * a1[i, p] + alpha_m * a0[i, p]
+    for j in range(n - 1):
+        for p in range(3):
+            mid_disp[j, p] = 0.5 * (y_g[j, p] + y_g[j + 1, p]) - mid0[j, p]
+    dynamic_loads(y_g, v_g, soil0, mid_disp, seg, node, par, cz, cvel, delta, length, tau,
+                  fraction, strength, dstrength, tension, effect, force, jy_d, jy_u, jy_l,
+                  jv_d, jv_u, jv_l, mass, soil1)
+    for i in range(n - 2):
+        for p in range(3):
+            r = i + 1
+            res[i, p] = force[r, p] - dot3(mass[r, p, 0], mass[r, p, 1], mass[r, p, 2],
+                                           a_g[r, 0], a_g[r, 1], a_g[r, 2])
+
+
+@njit(cache=True)
+def _floor(diag, out):
+    """``diag`` with the small diagonal floor of :func:`moorline.newton.factorised`."""
+    big = 0.0
+    for i in range(diag.shape[0]):
+        for p in range(3):
+            a = abs(diag[i, p, p])
+            if a > big:
+                big = a
+    floor = 1e-9 * big
+    for i in range(diag.shape[0]):
+        for p in range(3):
+            for q in range(3):
+                out[i, p, q] = diag[i, p, q]
+            if abs(diag[i, p, p]) < floor:
+                out[i, p, p] -= floor
+
+
+@njit(cache=True)
+def _model_change(seg, length, tau, tension, assumed, change, c_d, c_u, c_l, k):
+    """Nodal force and dF/dy change of the segments modelled in the state ``assumed``
+    instead of their own (:func:`moorline.forces.tension.tension_model_change`)."""
+    change[:, :] = 0.0
+    c_d[:, :, :] = 0.0
+    c_u[:, :, :] = 0.0
+    c_l[:, :, :] = 0.0
+    for j in range(len(length)):
+        taut = tension[j] > 0.0
+        on = assumed[j] and not taut
+        off = taut and not assumed[j]
+        if not (on or off):
+            continue
+        axial = seg[j, EA] / seg[j, L]
+        dc = (axial * (length[j] - seg[j, L]) if on else 0.0) - (tension[j] if off else 0.0)
+        ka = (axial if on else 0.0) - (axial if off else 0.0)
+        kg = tension[j] / length[j] if off else 0.0
+        for p in range(3):
+            change[j, p] += dc * tau[j, p]
+            change[j + 1, p] -= dc * tau[j, p]
+            for q in range(3):
+                tt = tau[j, p] * tau[j, q]
+                k[p, q] = ka * tt - kg * ((1.0 if p == q else 0.0) - tt)
+        add_spring(c_d, c_u, c_l, j, k)
