@@ -1,4 +1,4 @@
-"""Command line: ``moorline cases | static | stiffness | simulate | export-moordyn``.
+"""Command line: ``moorline cases | static | stiffness | simulate | export-moordyn | system``.
 
 One ``_cmd_<name>(args)`` function per subcommand, registered in :func:`build_parser`;
 heavy imports happen inside the commands. Configuration errors exit with status 2 and
@@ -202,6 +202,9 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("config", metavar="CASE_OR_FILE", help=config_help)
     export.add_argument("out", metavar="OUT.dat", help="the MoorDyn input file to write")
     export.set_defaults(func=_cmd_export_moordyn)
+
+    from .system.cli import add_parser as add_system_parser   # moorline system ...
+    add_system_parser(commands)
     return parser
 
 

@@ -10,7 +10,7 @@ import numpy as np
 from ..mesh import Mesh
 from ..model import LineModel
 from ..results import LineResult
-from .kinematics import rotation
+from .kinematics import body_points, rotation
 
 
 @dataclass(frozen=True)
@@ -130,6 +130,7 @@ class SystemResult:
     moment : ndarray (3,)  [N m]  their moment about the reference point, global axes.
     lines : tuple of LineReport
     euler_order : str
+    time : float  [s]  (dynamics; 0 for statics)
     """
 
     pose: np.ndarray
@@ -137,6 +138,7 @@ class SystemResult:
     moment: np.ndarray
     lines: tuple[LineReport, ...]
     euler_order: str
+    time: float = 0.0
 
     @property
     def load(self) -> np.ndarray:
@@ -151,10 +153,23 @@ class SystemResult:
     def to_dict(self, *, body_axes: bool = False) -> dict:
         """JSON-ready summary in SI units (``force``, ``moment`` about the reference point
         in global axes; ``body_force``, ``body_moment`` too when ``body_axes``)."""
-        out = {"pose": self.pose.tolist(), "euler_order": self.euler_order,
+        out = {"time": self.time, "pose": self.pose.tolist(), "euler_order": self.euler_order,
                "force": self.force.tolist(), "moment": self.moment.tolist(),
                "lines": [line.to_dict() for line in self.lines]}
         if body_axes:
             force, moment = self.body_axes()
             out["body_force"], out["body_moment"] = force.tolist(), moment.tolist()
         return out
+
+
+def system_result(system, meshes, pose: np.ndarray, results: list[LineResult], *,
+                  time: float = 0.0) -> SystemResult:
+    """The vessel load of solved lines: ``F = sum f_i``, ``M = sum a_i x f_i`` with the arm
+    ``a_i = R b_i`` from the reference point at ``pose`` to fairlead i (global axes)."""
+    arms = body_points(pose, system.fairleads, system.euler_order) - pose[:3]
+    forces = np.array([r.fairlead_force for r in results])
+    reports = tuple(line_report(name, line, mesh, result) for name, line, mesh, result
+                    in zip(system.line_names, system.lines, meshes, results))
+    return SystemResult(pose=np.array(pose, dtype=float), force=forces.sum(axis=0),
+                        moment=np.cross(arms, forces).sum(axis=0), lines=reports,
+                        euler_order=system.euler_order, time=float(time))

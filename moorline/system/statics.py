@@ -30,7 +30,7 @@ from ..results import LineResult
 from ..statics import TOLERANCE, solve_static, static_forces
 from .kinematics import body_points, check_pose, rotation_derivatives, skew
 from .model import MooringSystem
-from .results import SystemResult, line_report
+from .results import SystemResult, system_result
 
 #: Names of the pose's degrees of freedom, in order.
 DOFS = ("x", "y", "z", "roll", "pitch", "yaw")
@@ -104,14 +104,7 @@ class SystemStatics:
         return self._assemble(pose, self.line_results(pose))
 
     def _assemble(self, pose: np.ndarray, results: list[LineResult]) -> SystemResult:
-        arms = body_points(pose, self.system.fairleads, self.system.euler_order) - pose[:3]
-        forces = np.array([r.fairlead_force for r in results])
-        reports = tuple(line_report(name, line, mesh, result) for name, line, mesh, result
-                        in zip(self.system.line_names, self.system.lines, self.meshes,
-                               results))
-        return SystemResult(pose=pose.copy(), force=forces.sum(axis=0),
-                            moment=np.cross(arms, forces).sum(axis=0), lines=reports,
-                            euler_order=self.system.euler_order)
+        return system_result(self.system, self.meshes, pose, results)
 
     # ------------------------------------------------------------------ stiffness
     def line_stiffnesses(self, results: list[LineResult]) -> list[np.ndarray]:

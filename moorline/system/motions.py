@@ -1,0 +1,66 @@
+"""Prescribed vessel motions: ``path(t) -> (pose, rate, acceleration)``, each (6,) SI."""
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..prescribed import Surge
+from .statics import DOFS
+
+#: Columns of a motion CSV file after ``time``: the pose [m, rad].
+MOTION_COLUMNS = ("time", *DOFS)
+
+
+def harmonic(dof: str, amplitude: float, period: float, ramp_periods: float = 1.0,
+             *, neutral=None):
+    """``pose(t) = neutral + r(t) a sin(2 pi t / T) e_dof`` with the smooth ramp of
+    :class:`moorline.prescribed.Surge` (a [m] or [rad], T [s])."""
+    if dof not in DOFS:
+        raise ConfigError("dof", dof, f"must be one of {', '.join(DOFS)}")
+    direction = np.zeros(6)
+    direction[DOFS.index(dof)] = 1.0
+    start = np.zeros(6) if neutral is None else np.asarray(neutral, dtype=float)
+    return Surge(amplitude, period, ramp_periods, tuple(direction)).path(start)
+
+
+def motion_from_csv(path: str | Path):
+    """A pose path through the rows of a CSV file with the header ``time,x,y,z,roll,pitch,
+    yaw`` (SI: s, m, rad), interpolated by a cubic spline (rate and acceleration from its
+    derivatives); times from 0, strictly increasing.
+
+    Raises
+    ------
+    ConfigError  naming the file and what is wrong.
+    """
+    from scipy.interpolate import CubicSpline
+
+    name = str(path)
+    try:
+        with open(path, newline="", encoding="utf-8") as fh:
+            rows = list(csv.reader(fh))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError("motion", name, f"cannot be read: {exc}") from None
+    if not rows or tuple(c.strip() for c in rows[0]) != MOTION_COLUMNS:
+        raise ConfigError("motion", name, f"needs the header {','.join(MOTION_COLUMNS)}")
+    try:
+        table = np.array([[float(v) for v in row] for row in rows[1:] if row], dtype=float)
+    except ValueError as exc:
+        raise ConfigError("motion", name, f"every value must be a number ({exc})") from None
+    if table.ndim != 2 or table.shape[0] < 2 or table.shape[1] != 7 \
+            or not np.all(np.isfinite(table)):
+        raise ConfigError("motion", name, "needs at least two rows of 7 finite numbers")
+    if table[0, 0] != 0.0:
+        raise ConfigError("motion", name, f"times must start at 0 s (first: {table[0, 0]:g})")
+    if np.any(np.diff(table[:, 0]) <= 0):
+        raise ConfigError("motion", name, "times (first column) must be strictly increasing")
+    spline = CubicSpline(table[:, 0], table[:, 1:], axis=0)
+    d1, d2 = spline.derivative(1), spline.derivative(2)
+
+    def at(t: float):
+        return spline(t), d1(t), d2(t)
+
+    at.start, at.end = float(table[0, 0]), float(table[-1, 0])
+    return at

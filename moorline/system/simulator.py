@@ -1,0 +1,214 @@
+"""Time-domain simulation of a mooring system along a pose path.
+
+A :class:`SystemSimulator` holds one :class:`~moorline.dynamics.LineSimulator` per line and
+advances them together: the fairlead of each line follows the body point it is fixed to,
+``p_i(t) = r(t) + R(theta(t)) b_i``, with its velocity and acceleration from the pose's
+(:func:`moorline.system.kinematics.body_point_motion`). The vessel load at the end of a
+call is assembled as in the statics (:func:`moorline.system.results.system_result`). A
+call that fails (a line out of reach or not converging) leaves every line where it was. The
+state (every line's state and the pose) is saved and restored as the line simulator's;
+steps after a restore repeat bit for bit.
+"""
+from __future__ import annotations
+
+import io
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..dynamics import LineSimulator
+from ..dynamics.simulator import SimulatorState, SolverStats
+from ..errors import ConfigError
+from .kinematics import body_point_motion, check_pose
+from .model import MooringSystem
+from .results import SystemResult, system_result
+
+
+@dataclass
+class SystemState:
+    """Everything that carries over from one call to the next.
+
+    Attributes
+    ----------
+    time : [s]
+    pose, rate : (6,)  [m, rad], [m/s, rad/s]  the pose and its rate at ``time``.
+    lines : tuple of SimulatorState  each line's solver state.
+    """
+
+    time: float
+    pose: np.ndarray
+    rate: np.ndarray
+    lines: tuple[SimulatorState, ...]
+
+    def copy(self) -> "SystemState":
+        return SystemState(self.time, self.pose.copy(), self.rate.copy(),
+                           tuple(state.copy() for state in self.lines))
+
+    def to_bytes(self) -> bytes:
+        """Serialise (numpy .npz of the arrays, exact)."""
+        arrays = {"time": np.asarray(self.time), "pose": self.pose, "rate": self.rate,
+                  "n_lines": np.asarray(len(self.lines))}
+        for i, state in enumerate(self.lines):
+            arrays[f"line{i}"] = np.frombuffer(state.to_bytes(), dtype=np.uint8)
+        buf = io.BytesIO()
+        np.savez(buf, **arrays)
+        return buf.getvalue()
+
+    @classmethod
+    def from_bytes(cls, data: bytes) -> "SystemState":
+        with np.load(io.BytesIO(data)) as arrays:
+            lines = tuple(SimulatorState.from_bytes(arrays[f"line{i}"].tobytes())
+                          for i in range(int(arrays["n_lines"])))
+            return cls(float(arrays["time"]), arrays["pose"].copy(), arrays["rate"].copy(),
+                       lines)
+
+
+class _FairleadPaths:
+    """The fairlead paths of all lines along one pose path, the pose evaluated once per
+    time for all of them."""
+
+    def __init__(self, path, points: np.ndarray, order: str):
+        self._path, self._points, self._order = path, points, order
+        self._time, self._motion = None, None
+
+    def motion(self, t: float):
+        if t != self._time:
+            self._time, self._motion = t, body_point_motion(*self._path(t), self._points,
+                                                            self._order)
+        return self._motion
+
+    def of_line(self, i: int):
+        return lambda t: tuple(m[i] for m in self.motion(t))
+
+
+class SystemSimulator:
+    """Dynamics of every line of a :class:`MooringSystem` under a prescribed pose.
+
+    Parameters
+    ----------
+    system : MooringSystem
+    **options : passed to each line's :class:`~moorline.dynamics.LineSimulator`
+        (``dt_max``, ``scheme``, ``rho_inf``, ``tolerance``, ...).
+    """
+
+    def __init__(self, system: MooringSystem, **options):
+        self.system = system
+        self.lines = tuple(LineSimulator(line, **options) for line in system.lines)
+        self.meshes = tuple(sim.mesh for sim in self.lines)
+        self._pose: np.ndarray | None = None
+        self._rate = np.zeros(6)
+        self._result: SystemResult | None = None
+
+    # ---------------------------------------------------------------- public API
+    def initialise(self, pose=None, *, time: float = 0.0) -> SystemResult:
+        """Start at rest from the static equilibrium at ``pose`` (default neutral)."""
+        pose = self.system.neutral_pose.copy() if pose is None else check_pose(pose)
+        points = self.system.fairlead_positions(pose)
+        results = [sim.initialise(point, time=time) for sim, point in zip(self.lines, points)]
+        self._pose, self._rate = pose, np.zeros(6)
+        self._result = system_result(self.system, self.meshes, pose, results, time=time)
+        return self._result
+
+    @property
+    def result(self) -> SystemResult:
+        """The result of the last call."""
+        self._require_started()
+        return self._result
+
+    @property
+    def time(self) -> float:
+        self._require_started()
+        return self.lines[0].state.time
+
+    @property
+    def stats(self) -> SolverStats:
+        """The work of all lines since :meth:`initialise`, summed."""
+        total = SolverStats()
+        for sim in self.lines:
+            for name in vars(total):
+                setattr(total, name, getattr(total, name) + getattr(sim.stats, name))
+        return total
+
+    def get_state(self) -> SystemState:
+        """A deep copy of the complete state."""
+        self._require_started()
+        return SystemState(self.time, self._pose.copy(), self._rate.copy(),
+                           tuple(sim.get_state() for sim in self.lines))
+
+    def set_state(self, state: SystemState) -> SystemResult:
+        """Restore a state from :meth:`get_state`; later steps repeat bit for bit."""
+        if len(state.lines) != len(self.lines):
+            raise ValueError(f"state has {len(state.lines)} lines; this system has "
+                             f"{len(self.lines)}")
+        results = [sim.set_state(line) for sim, line in zip(self.lines, state.lines)]
+        self._pose, self._rate = state.pose.copy(), state.rate.copy()
+        self._result = system_result(self.system, self.meshes, self._pose, results,
+                                     time=state.time)
+        return self._result
+
+    def advance(self, time: float, pose, rate=None) -> SystemResult:
+        """Advance to ``time`` with the vessel arriving at ``pose``.
+
+        Each fairlead moves linearly from its last position, or, when the pose's ``rate``
+        (6,) [m/s, rad/s] at ``time`` is given, along the cubic Hermite path matching the
+        fairlead velocities of the previous call's end and of this one's.
+        """
+        self._require_started()
+        pose = check_pose(pose)
+        if rate is not None:
+            rate = check_pose(rate, "rate")
+        points, velocities, _ = body_point_motion(
+            pose, np.zeros(6) if rate is None else rate, np.zeros(6), self.system.fairleads,
+            self.system.euler_order)
+        saved = self.get_state()
+        results = []
+        try:
+            for i, (sim, point) in enumerate(zip(self.lines, points)):
+                results.append(sim.advance(time, point, None if rate is None
+                                           else velocities[i]))
+        except ConfigError as exc:
+            self.set_state(saved)
+            raise ConfigError(f"pose {np.round(pose, 6).tolist()}: lines[{i}].{exc.field}",
+                              exc.value, exc.allowed) from None
+        except BaseException:
+            self.set_state(saved)
+            raise
+        return self._finish(time, pose, np.zeros(6) if rate is None else rate, results)
+
+    def advance_path(self, time: float, path) -> SystemResult:
+        """Advance to ``time`` with the pose following ``path(t) -> (pose, rate,
+        acceleration)`` (each (6,), SI), every line along its body point's exact path.
+
+        Raises
+        ------
+        ConfigError  if the path takes a fairlead out of its line's reach.
+        ConvergenceError  if a line's step fails.
+        """
+        self._require_started()
+        if not (math.isfinite(time) and time > self.time):
+            raise ValueError(f"time {time!r} must be finite and later than {self.time!r}")
+        paths = _FairleadPaths(path, self.system.fairleads, self.system.euler_order)
+        saved = self.get_state()
+        results = []
+        try:
+            for i, sim in enumerate(self.lines):
+                results.append(sim.advance_path(time, paths.of_line(i)))
+        except ConfigError as exc:
+            self.set_state(saved)
+            raise ConfigError(f"lines[{i}].{exc.field}", exc.value, exc.allowed) from None
+        except BaseException:
+            self.set_state(saved)
+            raise
+        pose, rate, _ = path(time)
+        return self._finish(time, np.asarray(pose, float), np.asarray(rate, float), results)
+
+    # ---------------------------------------------------------------- internals
+    def _finish(self, time, pose, rate, results) -> SystemResult:
+        self._pose, self._rate = pose.copy(), rate.copy()
+        self._result = system_result(self.system, self.meshes, pose, results, time=time)
+        return self._result
+
+    def _require_started(self) -> None:
+        if self._pose is None:
+            raise RuntimeError("call initialise() first")
