@@ -23,7 +23,13 @@ def harmonic(dof: str, amplitude: float, period: float, ramp_periods: float = 1.
     direction = np.zeros(6)
     direction[DOFS.index(dof)] = 1.0
     start = np.zeros(6) if neutral is None else np.asarray(neutral, dtype=float)
-    return Surge(amplitude, period, ramp_periods, tuple(direction)).path(start)
+    along = Surge(amplitude, period, ramp_periods).path(np.zeros(3))   # x(t) along e_x
+
+    def at(t: float):
+        x, v, a = along(t)
+        return start + x[0] * direction, v[0] * direction, a[0] * direction
+
+    return at
 
 
 def motion_from_csv(path: str | Path):
