@@ -50,7 +50,7 @@ class KernelLine:
             par[K.SU0], par[K.SU_K], par[K.NC] = soil.su0, soil.su_gradient, soil.nc
             par[K.E_T], par[K.E_N], par[K.SLIP] = soil.e_tangential, soil.e_normal, \
                 soil.slip_distance
-            par[K.NC_DYNAMIC] = soil.nc
+            par[K.NC_DYNAMIC] = soil.dynamic_bearing_factor
         if env.current is not None:
             par[K.HAS_CURRENT] = 1.0
             cz = np.ascontiguousarray(env.current.z, dtype=float)
