@@ -27,7 +27,7 @@ from moorline.dynamics.simulator import DEFAULT_DT_MAX  # noqa: E402
 from moorline.fmu.host import FmuFile, FmuInstance, path_reference  # noqa: E402
 from moorline.fmu.line import LINE_CHANNELS  # noqa: E402
 from moorline.io.config import load_config  # noqa: E402
-from moorline.prescribed import Surge  # noqa: E402
+from moorline.motions import Surge  # noqa: E402
 
 OUTPUTS = LINE_CHANNELS.output_names
 TENSION = OUTPUTS.index("fairlead_tension")

@@ -6,7 +6,7 @@
 
 The fairlead is forced as in Section 5.2 of Xiong, Yang & Zhao (2016),
 x(t) = x0 + r(t) a sin(2 pi t / T) with the one-period smooth ramp of
-``moorline.prescribed.Surge``, and the FMU is stepped by fmpy at fixed communication steps
+``moorline.motions.Surge``, and the FMU is stepped by fmpy at fixed communication steps
 with the FMI standard input timing (the position at the start of each step).
 Prints the statistics over the last period as ``moorline simulate`` does, and writes the time
 series ``fmu_demo.csv`` (moorline's columns, SI units) and the Fig. 14/15 panels
@@ -25,7 +25,8 @@ import numpy as np
 from moorline.fmu.host import FmuFile, run_series
 from moorline.io.config import load_config
 from moorline.plots import plot_time_series
-from moorline.prescribed import Surge, stats_table
+from moorline.motions import Surge
+from moorline.runs import stats_table
 
 ROOT = Path(__file__).resolve().parents[1]
 

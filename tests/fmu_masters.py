@@ -24,7 +24,7 @@ def times() -> np.ndarray:
 def positions(case: str) -> np.ndarray:
     """The exact surge positions (n, 3) [m] at :func:`times`."""
     from moorline.io.config import load_config
-    from moorline.prescribed import Surge
+    from moorline.motions import Surge
 
     path = Surge(6.0, 10.0).path(load_config(case).fairlead)
     return np.array([path(float(t))[0] for t in times()])

@@ -42,7 +42,7 @@ from moorline.fmu.host import (FmuFile, FmuInstance, FmuRunError,  # noqa: E402
                                path_reference, run_fmu, run_series)
 from moorline.fmu.line import LINE_CHANNELS  # noqa: E402
 from moorline.io.config import load_config  # noqa: E402
-from moorline.prescribed import Surge  # noqa: E402
+from moorline.motions import Surge  # noqa: E402
 from moorline.statics import TOLERANCE  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -475,11 +475,11 @@ def test_section52_wave_frequency_case_a_through_the_fmu(fmu):
 
 # ---------------------------------------------------------------- libcosim
 SINE_SOURCE = '''
-"""Test helper FMU: the fairlead surge of moorline.prescribed.Surge (the host's moorline)."""
+"""Test helper FMU: the fairlead surge of moorline.motions.Surge (the host's moorline)."""
 import numpy as np
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
 
-from moorline.prescribed import Surge
+from moorline.motions import Surge
 
 
 class MoorlineTestSineSource(Fmi2Slave):

@@ -124,7 +124,7 @@ def test_fmus_of_other_configs_and_of_a_modified_copy_each_run_their_own(fmu_pat
 def _positions(config) -> np.ndarray:
     """The surge from the rest position of ``config`` at the masters' times."""
     from moorline.io.config import load_config
-    from moorline.prescribed import Surge
+    from moorline.motions import Surge
 
     path = Surge(6.0, 10.0).path(load_config(config).fairlead)
     return np.array([path(float(t))[0] for t in fmu_masters.times()])

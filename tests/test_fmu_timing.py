@@ -1,8 +1,8 @@
 """Input timing of the FMU (issue 11, issue 14 item 4): the path over a communication step,
 and real-master runs against the exact motion, with references that tell the timings apart.
 
-The direct reference is :func:`moorline.prescribed.run_surge`: the solver driven along the
-exact surge (position, velocity and acceleration of the path at every internal step), with
+The direct reference is :func:`moorline.runs.run_case` with ``fairlead_path="exact"``: the
+solver driven along the exact surge (position, velocity and acceleration of the path at every internal step), with
 the same internal step as the FMU. The FMU is run by fmpy's ``simulate_fmu`` (through
 ``moorline.fmu.host.simulate``), which sets the inputs at the start of each step.
 """
@@ -24,7 +24,8 @@ from moorline.fmu.host import FmuFile, FmuInstance, simulate  # noqa: E402
 from moorline.fmu.timing import (END_OF_STEP, STANDARD, InputHistory,  # noqa: E402
                                  extrapolate, point_velocity)
 from moorline.io.config import load_config  # noqa: E402
-from moorline.prescribed import Surge, run_surge  # noqa: E402
+from moorline.motions import Surge  # noqa: E402
+from moorline.runs import LoadCase, SolverOptions, run_case  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = "xiong2016-A"
@@ -109,11 +110,11 @@ def test_velocity_inputs_extrapolate_with_the_given_velocity():
 # ---------------------------------------------------------------- against the exact motion
 def direct_run(dt_max: float, output_step: float):
     """Fairlead tension [N] at every ``output_step`` along the exact surge."""
-    sim = LineSimulator(load_config(CASE), dt_max=dt_max)
-    sim.initialise()
-    series = run_surge(sim, SURGE, PERIODS, output_step)
-    assert series.failure is None
-    return series.column("time"), series.column("fairlead_tension")
+    result = run_case(LoadCase(line=CASE, motion=SURGE, duration=PERIODS * SURGE.period,
+                               output_dt=output_step, solver=SolverOptions(dt_max=dt_max),
+                               fairlead_path="exact"))
+    assert result.failure is None
+    return result.series.column("time"), result.series.column("fairlead_tension")
 
 
 def input_signal(times, velocities: bool = False):

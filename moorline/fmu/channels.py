@@ -7,7 +7,7 @@ variables from it, the time-series CSV writes its columns from it and the fmpy h
 (:mod:`moorline.fmu.host`) gets and sets values by its names. A :class:`Parameter` is a
 fixed FMU parameter (a Real or a String) with its default.
 
-Nothing here imports pythonfmu or the solver: the core (``moorline.prescribed``) uses the
+Nothing here imports pythonfmu or the solver: the core (``moorline.runs``) uses the
 tables too.
 """
 from __future__ import annotations

@@ -9,7 +9,7 @@ Two layers:
 - :class:`FmuFile` / :class:`FmuInstance`: one extracted FMU and its instances through
   fmpy's ``FMU2Slave``, stepped by hand, with the channels of a
   :class:`~moorline.fmu.channels.ChannelTable`; :func:`run_series` records a run as a
-  :class:`~moorline.prescribed.TimeSeries`. Used by the demo, the benchmark and the tests::
+  :class:`~moorline.runs.TimeSeries`. Used by the demo, the benchmark and the tests::
 
       fmu = FmuFile.open("MooringLine.fmu")
       line = FmuInstance(fmu, config="xiong2016-D", dt_max=0.1)
@@ -206,13 +206,13 @@ def run_series(fmu: FmuFile, times, positions, **params):
 
     Returns
     -------
-    series : moorline.prescribed.TimeSeries  rows up to the last good step (the recorded
+    series : moorline.runs.TimeSeries  rows up to the last good step (the recorded
         positions are the master's values); ``wall_time`` [s] is that of the steps.
     error : str or None  the FMU's message for the discarded step.
     """
     from fmpy.fmi1 import FMICallException
 
-    from ..prescribed import TimeSeries
+    from ..runs import TimeSeries
 
     line = FmuInstance(fmu, start=float(times[0]), inputs=positions[0], **params)
     late = line.timing == END_OF_STEP

@@ -2,7 +2,7 @@
 
 :data:`LINE_CHANNELS` is the one table of the line's signals: the FMU's inputs (fairlead
 position, optional fairlead velocity) and outputs, and the time-series columns after
-``time`` (:data:`moorline.prescribed.COLUMNS`). :class:`LineEngine` is what the generic
+``time`` (:data:`moorline.runs.COLUMNS`). :class:`LineEngine` is what the generic
 adapter (:mod:`moorline.fmu.adapter`) drives: a :class:`~moorline.dynamics.LineSimulator`
 built from the parameters. The FMU class itself is
 ``fmu_src/moorline_fmu_slave.py``'s ``MooringLine``, a three-line declaration over these.
