@@ -12,7 +12,7 @@ import numpy as np
 from .catenary import initial_positions
 from .errors import ConvergenceError
 from .forces.assembly import LineForces, StaticForces
-from .kernels.assembly import line_forces
+from .kernels.assembly import CompiledLineForces, line_forces
 from .mesh import Mesh, discretise
 from .model import LineModel
 from .newton import (MAX_STEP, TOLERANCE, damped_step, force_scale, has_converged,
@@ -56,23 +56,37 @@ def solve_static(model: LineModel, fairlead=None, *, mesh: Mesh | None = None,
     if y is None:
         y = initial_positions(model, mesh, fairlead)
     forces = line_forces(model, mesh, backend)
-    state = forces.static(y)
     max_step = MAX_STEP * float(np.max(mesh.length))
-    damping = 1.0
-    for iteration in range(max_iterations + 1):
-        res_max = largest_residual(state.total[1:-1])
-        if has_converged(res_max, mesh, state.tension, tolerance):
-            return _result(model, mesh, y, state, iteration, res_max)
-        if iteration == max_iterations:
-            break
-        y, state, damping, _ = damped_step(forces.static, lambda st: st.total[1:-1], y, state,
-                                           state.jacobian, max_step=max_step,
-                                           damping=min(1.0, 4.0 * damping))
+    newton = _newton_numpy
+    if isinstance(forces, CompiledLineForces):
+        from .kernels.statics import newton as newton
+    converged, iteration, res_max, y = newton(forces, y, tolerance, max_iterations, max_step)
+    state = forces.static(y)
+    if converged:
+        return _result(model, mesh, y, state, iteration, res_max)
     raise ConvergenceError(
         f"static solve of {model.name or 'line'} did not converge in {max_iterations} "
         f"iterations: largest residual {res_max:.4g} N "
         f"(tolerance {tolerance * force_scale(mesh, state.tension):.4g} N)"
         + _slack_embedded_hint(mesh, state), iterations=max_iterations, residual=res_max)
+
+
+def _newton_numpy(forces: LineForces, y: np.ndarray, tolerance: float, max_iterations: int,
+                  max_step: float) -> tuple[bool, int, float, np.ndarray]:
+    """The Newton iteration of :func:`solve_static` on the numpy reference: (converged,
+    iterations, largest residual [N], positions [m])."""
+    state = forces.static(y)
+    damping = 1.0
+    for iteration in range(max_iterations + 1):
+        res_max = largest_residual(state.total[1:-1])
+        if has_converged(res_max, forces.mesh, state.tension, tolerance):
+            return True, iteration, res_max, y
+        if iteration == max_iterations:
+            break
+        y, state, damping, _ = damped_step(forces.static, lambda st: st.total[1:-1], y, state,
+                                           state.jacobian, max_step=max_step,
+                                           damping=min(1.0, 4.0 * damping))
+    return False, max_iterations, res_max, y
 
 
 def _slack_embedded_hint(mesh: Mesh, state: StaticForces) -> str:

@@ -113,7 +113,9 @@ class LineSimulator:
         self.backend = resolve_backend(backend)
         self.forces: LineForces = line_forces(model, self.mesh, self.backend)
         if self.backend == "numba":
+            from ..kernels.cache import warm
             from ..kernels.dynamics import newton_step as compiled_step
+            warm()              # compile (or load) here, not in the first step
             self._step = functools.partial(compiled_step, self.forces.line)
         else:
             self._step = functools.partial(newton_step, self.forces)

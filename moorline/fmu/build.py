@@ -18,7 +18,7 @@ from pathlib import Path
 from .adapter import CONFIGS_DIR, DEFAULTS_FILE
 
 #: The host's requirements (pythonfmu's deploy command reads resources/requirements.txt).
-REQUIREMENTS = "numpy>=1.23\nscipy>=1.9\ntomli>=2; python_version < '3.11'\n"
+REQUIREMENTS = "numpy>=1.23\nscipy>=1.9\nnumba>=0.58\ntomli>=2; python_version < '3.11'\n"
 #: What of the package goes into the FMU: the code and the bundled cases' data.
 PACKAGE_GLOBS = ("**/*.py", "cases/*.toml", "cases/*.dat")
 #: The model options every moorline FMU declares.
@@ -70,6 +70,9 @@ def build(slave: str | Path, engine: type, config: str, out: str | Path = ".", *
     with tempfile.TemporaryDirectory(prefix="moorline_fmu_") as tmp:
         stage = Path(tmp)
         stage_package(Path(package) if package else package_folder(), stage / "moorline")
+        if package is None:         # this package's compiled kernels, warmed (issue 10)
+            from ..kernels.cache import ship
+            ship(stage / "moorline" / "kernels")
         (stage / "requirements.txt").write_text(REQUIREMENTS, encoding="utf-8")
         files = [stage / "moorline", stage / "requirements.txt", stage / DEFAULTS_FILE]
         default = str(config)

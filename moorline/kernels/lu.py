@@ -14,10 +14,11 @@ reports a singular matrix.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from .jit import kernel
 
 
-@njit(cache=True)
+@kernel
 def _factor3(a, piv):
     """LU of the 3x3 block ``a`` in place with partial pivoting; False if singular."""
     for c in range(3):
@@ -44,7 +45,7 @@ def _factor3(a, piv):
     return True
 
 
-@njit(cache=True)
+@kernel
 def _solve3(a, piv, b):
     """Solve with a block factorised by :func:`_factor3`, ``b`` (3,) in place."""
     for c in range(3):
@@ -62,7 +63,7 @@ def _solve3(a, piv, b):
         b[r] /= a[r, r]
 
 
-@njit(cache=True)
+@kernel
 def factor(diag, upper, lower, lu, piv, w):
     """Factorise J over the interior nodes 1..n-2 of a whole-line block-tridiagonal matrix
     (``diag`` (n, 3, 3), ``upper``/``lower`` (n-1, 3, 3)) into ``lu`` (n-2, 3, 3), ``piv``
@@ -91,7 +92,7 @@ def factor(diag, upper, lower, lu, piv, w):
     return True
 
 
-@njit(cache=True)
+@kernel
 def solve(lower, lu, piv, w, rhs, x):
     """``x = J^-1 rhs`` for rhs (n-2, 3) with the factors of :func:`factor`."""
     m = len(rhs)

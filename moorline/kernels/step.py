@@ -10,10 +10,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from ..dynamics.step import STATE_PASSES
 from ..newton import MIN_DAMPING, REVERSAL_COSINE
+from .jit import kernel
 from .layout import EA, HAS_SOIL, HEAVIEST, L
 from .loads import add_spring, dot3, dynamic_loads
 from .lu import factor, solve
@@ -24,7 +24,7 @@ CONVERGED, NOT_CONVERGED = 0, 1
 TOL, MAX_IT, MAX_STEP, DAMPED_AFTER = range(4)
 
 
-@njit(cache=True)
+@kernel
 def _force_scale(tension, heaviest):
     big = tension[0]
     for j in range(1, len(tension)):
@@ -33,7 +33,7 @@ def _force_scale(tension, heaviest):
     return max(big, heaviest, 1.0)
 
 
-@njit(cache=True)
+@kernel
 def _largest(res):
     big = 0.0
     for i in range(res.shape[0]):
@@ -46,7 +46,7 @@ def _largest(res):
     return big
 
 
-@njit(cache=True)
+@kernel
 def _norm(x):
     s = 0.0
     for i in range(x.shape[0]):
@@ -55,7 +55,7 @@ def _norm(x):
     return math.sqrt(s)
 
 
-@njit(cache=True)
+@kernel
 def newton_step(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
                 seg, node, par, cz, cvel,
                 y1, v1, a1, soil1, node_force, tension, fraction):
@@ -309,7 +309,7 @@ def newton_step(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
     return status, iteration, res_max, evaluations, factorisations
 
 
-@njit(cache=True)
+@kernel
 def _evaluate(y1, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f, gamma, wf, wm,
               fairlead, seg, node, par, cz, cvel, a1, v1, y_g, v_g, a_g, mid_disp, delta,
               length, tau, fraction, strength, dstrength, tension, effect, force, jy_d, jy_u,
@@ -347,7 +347,7 @@ def _evaluate(y1, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f, gamm
                                            a_g[r, 0], a_g[r, 1], a_g[r, 2])
 
 
-@njit(cache=True)
+@kernel
 def _floor(diag, out):
     """``diag`` with the small diagonal floor of :func:`moorline.newton.factorised`."""
     big = 0.0
@@ -365,7 +365,7 @@ def _floor(diag, out):
                 out[i, p, p] -= floor
 
 
-@njit(cache=True)
+@kernel
 def _model_change(seg, length, tau, tension, assumed, change, c_d, c_u, c_l, k):
     """Nodal force and dF/dy change of the segments modelled in the state ``assumed``
     instead of their own (:func:`moorline.forces.tension.tension_model_change`)."""
