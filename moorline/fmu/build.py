@@ -70,9 +70,8 @@ def build(slave: str | Path, engine: type, config: str, out: str | Path = ".", *
     with tempfile.TemporaryDirectory(prefix="moorline_fmu_") as tmp:
         stage = Path(tmp)
         stage_package(Path(package) if package else package_folder(), stage / "moorline")
-        if package is None:         # this package's compiled kernels, warmed (issue 10)
-            from ..kernels.cache import ship
-            ship(stage / "moorline" / "kernels")
+        from ..kernels.cache import ship    # the warmed kernel cache (issue 10); numba
+        ship(stage / "moorline" / "kernels")  # ignores it where a copy's kernels differ
         (stage / "requirements.txt").write_text(REQUIREMENTS, encoding="utf-8")
         files = [stage / "moorline", stage / "requirements.txt", stage / DEFAULTS_FILE]
         default = str(config)
