@@ -19,6 +19,9 @@ from .newton import (MAX_STEP, TOLERANCE, damped_step, force_scale, has_converge
                      largest_residual)
 from .results import LineResult, line_result
 
+#: Default most Newton iterations of a static solve.
+MAX_ITERATIONS = 200
+
 __all__ = ["MAX_STEP", "TOLERANCE", "StaticForces", "force_scale", "solve_static",
            "static_forces", "stiffness_curve"]
 
@@ -30,7 +33,7 @@ def static_forces(model: LineModel, mesh: Mesh, positions: np.ndarray) -> Static
 
 def solve_static(model: LineModel, fairlead=None, *, mesh: Mesh | None = None,
                  initial: np.ndarray | None = None, tolerance: float = TOLERANCE,
-                 max_iterations: int = 200, backend: str = "auto") -> LineResult:
+                 max_iterations: int = MAX_ITERATIONS, backend: str = "auto") -> LineResult:
     """Static equilibrium of ``model`` with its fairlead at ``fairlead``.
 
     Parameters
@@ -50,12 +53,19 @@ def solve_static(model: LineModel, fairlead=None, *, mesh: Mesh | None = None,
     ------
     ConvergenceError  after ``max_iterations``, with the iterations and residual reached.
     """
-    fairlead = model.fairlead if fairlead is None else model.check_fairlead(fairlead)
     mesh = discretise(model) if mesh is None else mesh
+    return _solve(line_forces(model, mesh, backend), fairlead, initial, tolerance,
+                  max_iterations)
+
+
+def _solve(forces: LineForces, fairlead, initial: np.ndarray | None, tolerance: float,
+           max_iterations: int) -> LineResult:
+    """:func:`solve_static` with the force assembler made."""
+    model, mesh = forces.model, forces.mesh
+    fairlead = model.fairlead if fairlead is None else model.check_fairlead(fairlead)
     y = None if initial is None else _warm_start(model, mesh, np.array(initial, float), fairlead)
     if y is None:
         y = initial_positions(model, mesh, fairlead)
-    forces = line_forces(model, mesh, backend)
     max_step = MAX_STEP * float(np.max(mesh.length))
     newton = _newton_numpy
     if isinstance(forces, CompiledLineForces):
@@ -115,21 +125,22 @@ def _result(model, mesh, y, state, iterations, residual) -> LineResult:
 
 
 def stiffness_curve(model: LineModel, xs: np.ndarray, *, mesh: Mesh | None = None,
-                    tolerance: float = TOLERANCE) -> list[LineResult]:
+                    tolerance: float = TOLERANCE, backend: str = "auto") -> list[LineResult]:
     """Static solutions with the fairlead moved to each x of ``xs`` (y, z kept), the paper's
     Fig. 13; each solve starts from the previous solution (from the catenary guess where
-    that start does not converge)."""
+    that start does not converge). ``backend``: see :func:`solve_static`."""
     mesh = discretise(model) if mesh is None else mesh
+    forces = line_forces(model, mesh, backend)
     results, previous = [], None
     for x in xs:
         fairlead = model.fairlead.copy()
         fairlead[0] = x
         try:
-            res = solve_static(model, fairlead, mesh=mesh, initial=previous, tolerance=tolerance)
+            res = _solve(forces, fairlead, previous, tolerance, MAX_ITERATIONS)
         except ConvergenceError:
             if previous is None:
                 raise
-            res = solve_static(model, fairlead, mesh=mesh, tolerance=tolerance)
+            res = _solve(forces, fairlead, None, tolerance, MAX_ITERATIONS)
         results.append(res)
         previous = res.positions
     return results

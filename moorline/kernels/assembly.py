@@ -103,3 +103,28 @@ class CompiledLineForces(LineForces):
 
 def _embedment(b: dict) -> Embedment:
     return Embedment(b["fraction"], b["strength"], b["dstrength"])
+
+
+def compiled_solver(jacobian: BlockTridiagonal):
+    """The compiled counterpart of :func:`moorline.banded.banded_solver`: J factorised over
+    the interior nodes once (block LU, :mod:`moorline.kernels.lu`); ``solve(rhs)`` for rhs
+    of shape (n_nodes - 2, 3).
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError  if J is singular (a zero pivot).
+    """
+    from .lu import factor, solve
+    m = len(jacobian.diag) - 2
+    lu, piv, w = np.empty((m, 3, 3)), np.empty((m, 3), dtype=np.int64), np.empty((m, 3, 3))
+    lower = np.ascontiguousarray(jacobian.lower, dtype=float)
+    if not factor(np.ascontiguousarray(jacobian.diag, dtype=float),
+                  np.ascontiguousarray(jacobian.upper, dtype=float), lower, lu, piv, w):
+        raise np.linalg.LinAlgError("singular Jacobian (a zero pivot in the block LU)")
+
+    def apply(rhs: np.ndarray) -> np.ndarray:
+        x = np.empty((m, 3))
+        solve(lower, lu, piv, w, np.ascontiguousarray(rhs, dtype=float).reshape(m, 3), x)
+        return x
+
+    return apply

@@ -1,0 +1,273 @@
+"""The compiled backend (moorline.kernels) against the numpy reference (moorline.forces,
+moorline.banded, the numpy Newton loops): loads and Jacobians at captured states, the block
+LU against LAPACK, whole runs on both backends, bit-for-bit replay (issue 10).
+
+Tolerances: every load and Jacobian array within 1e-12 of its largest entry (the kernels
+sum in numpy's order; measured: 0 on most arrays, 1e-16 on a few); the LU within 1e-11 of
+the solution's size on systems conditioned as the Newton matrices (LAPACK's banded LU
+pivots across blocks, the block LU within them, so they round differently); whole runs
+with identical solver counts and series within 1e-9 of each quantity's scale (measured
+5e-12: the rounding of the two LUs, carried through 400 steps).
+"""
+from __future__ import annotations
+
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from moorline.banded import BlockTridiagonal, banded_solver
+from moorline.dynamics import LineSimulator
+from moorline.forces.assembly import LineForces
+from moorline.io.moordyn import read_moordyn
+from moorline.kernels import resolve_backend
+from moorline.kernels.assembly import CompiledLineForces, compiled_solver, line_forces
+from moorline.mesh import discretise, refined
+from moorline.model import Current
+from moorline.motions import Surge
+from moorline.statics import solve_static, stiffness_curve
+
+DATA = Path(__file__).parent / "data"
+LOADS = 1e-12
+LU = 1e-11
+RUNS = 1e-9
+
+
+def rel(a: np.ndarray, b: np.ndarray) -> float:
+    """Largest difference relative to the reference array's largest entry."""
+    scale = float(np.max(np.abs(b))) if np.size(b) else 0.0
+    return float(np.max(np.abs(a - b))) / scale if scale > 0 else float(np.max(np.abs(a)))
+
+
+def side_current(model):
+    current = Current(z=np.array([-310.0, 0.0]),
+                      velocity=np.array([[0.0, 0.5, 0.0], [0.1, 0.8, 0.0]]))
+    return replace(model, environment=replace(model.environment, current=current))
+
+
+def without_nc(model):
+    return replace(model, soil=replace(model.soil, dynamic_bearing="without-nc"))
+
+
+MODELS = {
+    "A": lambda case: case("A"),
+    "D": lambda case: case("D"),
+    "D-zeta05": lambda case: read_moordyn(DATA / "xiong2016-D-zeta05.dat"),
+    "D-current": lambda case: side_current(case("D")),
+    "A-current": lambda case: side_current(case("A")),
+    "A-refined": lambda case: refined(case("A"), 3),
+    "A-without-nc": lambda case: without_nc(case("A")),
+}
+
+
+def run(model, backend: str, duration: float, *, motion=Surge(6.0, 10.0), output_dt=0.1,
+        start=None, **options):
+    """Rows (time, fairlead force, anchor force, TDP x, fairlead tension) of a surge from
+    the static equilibrium (or the state ``start``), and the simulator."""
+    sim = LineSimulator(model, backend=backend, **options)
+    start = sim.initialise() if start is None else sim.set_state(start)
+    path = motion.path(start.positions[-1])
+    rows = []
+    for k in range(1, int(round(duration / output_dt)) + 1):
+        res = sim.advance_path(k * output_dt, path)
+        rows.append([res.time, *res.fairlead_force, *res.anchor_force, res.tdp_position[0],
+                     res.fairlead_tension])
+    return np.array(rows), sim
+
+
+@pytest.fixture(scope="module", params=sorted(MODELS))
+def captured(request, case):
+    """A state of each line 3.7 s into the 6 m / 10 s surge and the state 0.1 s before it
+    (the soil sliders' committed force and midpoint displacement between them)."""
+    model = MODELS[request.param](case)
+    _, sim = run(model, "numba", 3.6)
+    before = sim.get_state()
+    sim.advance_path(3.7, Surge(6.0, 10.0).path(model.fairlead))
+    after = sim.get_state()
+    disp = 0.5 * (after.positions[:-1] + after.positions[1:]) \
+        - 0.5 * (before.positions[:-1] + before.positions[1:])
+    return model, sim.mesh, before, after, disp
+
+
+def test_backend_names():
+    assert resolve_backend("numpy") == "numpy" and resolve_backend("auto") == "numba"
+    from moorline import ConfigError
+    with pytest.raises(ConfigError, match="backend"):
+        resolve_backend("fortran")
+
+
+def test_dynamic_loads_and_jacobians_equal_the_reference(captured):
+    model, mesh, before, after, disp = captured
+    ours = CompiledLineForces(model, mesh).dynamic(after.positions, after.velocities,
+                                                   before.soil, disp, after.time)
+    ref = LineForces(model, mesh).dynamic(after.positions, after.velocities, before.soil, disp,
+                                          after.time)
+    for name in ("total", "mass", "tension"):
+        assert rel(getattr(ours, name), getattr(ref, name)) <= LOADS, name
+    for jac in ("dfdy", "dfdv"):
+        for part in ("diag", "upper", "lower"):
+            a, b = getattr(getattr(ours, jac), part), getattr(getattr(ref, jac), part)
+            assert rel(a, b) <= LOADS, (jac, part)
+    assert (ours.soil is None) == (ref.soil is None)
+    if ref.soil is not None:
+        assert np.any(ref.soil) and rel(ours.soil, ref.soil) <= LOADS
+    for name in ("fraction", "strength", "dstrength_dz"):
+        assert rel(getattr(ours.embedment, name), getattr(ref.embedment, name)) <= LOADS
+    assert set(ours.by_effect) == set(ref.by_effect)
+    for name, force in ref.by_effect.items():
+        assert rel(ours.by_effect[name], force) <= LOADS, name
+
+
+def test_static_loads_and_jacobian_equal_the_reference(captured):
+    model, mesh, _, after, _ = captured
+    ours = CompiledLineForces(model, mesh).static(after.positions)
+    ref = LineForces(model, mesh).static(after.positions)
+    assert rel(ours.total, ref.total) <= LOADS
+    assert rel(ours.tension, ref.tension) <= LOADS
+    for part in ("diag", "upper", "lower"):
+        assert rel(getattr(ours.jacobian, part), getattr(ref.jacobian, part)) <= LOADS, part
+    assert set(ours.loads) == set(ref.loads)
+    for name, load in ref.loads.items():
+        assert rel(ours.loads[name].force, load.force) <= LOADS, name
+    if ref.soil is not None:
+        assert rel(ours.soil, ref.soil) <= LOADS
+
+
+def newton_matrix(model, mesh, state, disp) -> BlockTridiagonal:
+    """The Newton matrix of a step of 0.1 s at a captured state (as the simulator's)."""
+    f = LineForces(model, mesh).dynamic(state.positions, state.velocities, state.soil, disp)
+    jac = f.dfdy.scaled(1.0)
+    jac += f.dfdv.scaled(0.5 / (0.25 * 0.1))
+    jac.diag -= f.mass / (0.25 * 0.1 * 0.1)
+    return jac
+
+
+def test_block_lu_against_lapack_and_dense(captured):
+    model, mesh, _, after, disp = captured
+    jac = newton_matrix(model, mesh, after, disp)
+    rhs = np.random.default_rng(3).normal(size=(mesh.n_nodes - 2, 3)) * 1e5
+    ours, lapack = compiled_solver(jac)(rhs), banded_solver(jac)(rhs)
+    dense = np.linalg.solve(jac.dense()[3:-3, 3:-3], rhs.ravel()).reshape(-1, 3)
+    assert rel(ours, lapack) <= LU
+    assert rel(ours, dense) <= LU
+
+
+def test_block_lu_of_a_static_stiffness(case):
+    model = case("A")
+    mesh = discretise(model)
+    jac = LineForces(model, mesh).static(solve_static(model).positions).jacobian
+    rhs = np.random.default_rng(4).normal(size=(mesh.n_nodes - 2, 3)) * 1e4
+    assert rel(compiled_solver(jac)(rhs), banded_solver(jac)(rhs)) <= LU
+
+
+def test_a_singular_system_fails_the_same_way_in_both(case):
+    model = case("D")
+    mesh = discretise(model)
+    jac = LineForces(model, mesh).static(solve_static(model).positions).jacobian
+    jac.diag[5] = 0.0
+    jac.upper[5] = 0.0
+    jac.lower[4] = 0.0             # node 5 is coupled to nothing: a zero row and column
+    for solver in (banded_solver, compiled_solver):
+        with pytest.raises(np.linalg.LinAlgError, match="singular"):
+            solver(jac)
+
+
+@pytest.mark.parametrize("letter", "AD")
+def test_static_solutions_agree(case, letter):
+    model = case(letter)
+    ours, ref = solve_static(model, backend="numba"), solve_static(model, backend="numpy")
+    assert ours.iterations == ref.iterations
+    assert rel(ours.positions, ref.positions) <= 1e-12
+    assert ours.fairlead_tension == pytest.approx(ref.fairlead_tension, rel=1e-9)
+    assert ours.anchor_tension == pytest.approx(ref.anchor_tension, rel=1e-9)
+
+
+@pytest.mark.slow
+def test_stiffness_curves_agree(case):
+    model = case("A")
+    xs = np.linspace(185.0, 205.0, 8)
+    ours = stiffness_curve(model, xs, backend="numba")
+    ref = stiffness_curve(model, xs, backend="numpy")
+    for a, b in zip(ours, ref):
+        assert a.iterations == b.iterations
+        assert a.fairlead_tension == pytest.approx(b.fairlead_tension, rel=1e-9)
+
+
+RUN_DECKS = {
+    "A": (lambda case: case("A"), Surge(6.0, 10.0), 40.0, {}),
+    "D": (lambda case: case("D"), Surge(6.0, 10.0), 40.0, {}),
+    "catenary": (lambda case: read_moordyn(DATA / "catenary-3chain.dat"), Surge(4.0, 14.0),
+                 42.0, {}),
+}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("key", sorted(RUN_DECKS))
+def test_whole_runs_agree_on_both_backends(case, key):
+    """From the same static equilibrium: identical solver work; every series within 1e-9
+    of its scale (forces: the peak fairlead tension; TDP x: the line's length).
+
+    Both start from the reference's static state: the two static solves agree to 1e-12
+    (test_static_solutions_agree), but the first dynamic step from rest, whose Newton
+    iteration starts far from its solution, carries that difference into the anchor
+    reaction of the stiff embedded chain as 3e-8 of the peak (measured on Case A)."""
+    make, motion, duration, options = RUN_DECKS[key]
+    model = make(case)
+    ref, sim_ref = run(model, "numpy", duration, motion=motion, **options)
+    start = LineSimulator(model, backend="numpy", **options)
+    start.initialise()
+    ours, sim_ours = run(model, "numba", duration, motion=motion, start=start.get_state(),
+                         **options)
+    assert sim_ours.stats == sim_ref.stats
+    force_scale = np.max(ref[:, -1])
+    assert np.max(np.abs(ours[:, 1:7] - ref[:, 1:7])) <= RUNS * force_scale
+    assert np.max(np.abs(ours[:, 7] - ref[:, 7])) <= RUNS * model.length
+    assert np.max(ours[:, -1]) == pytest.approx(np.max(ref[:, -1]), rel=RUNS)
+
+
+def test_replay_after_a_state_restore_is_bit_identical(case):
+    model = case("A")
+    path = Surge(6.0, 10.0).path(model.fairlead)
+    sim = LineSimulator(model, backend="numba")
+    sim.initialise()
+    for k in range(1, 31):
+        sim.advance_path(0.1 * k, path)
+    saved = sim.get_state()
+    first = [sim.advance_path(0.1 * k, path).positions.copy() for k in range(31, 61)]
+    sim.set_state(saved)
+    second = [sim.advance_path(0.1 * k, path).positions.copy() for k in range(31, 61)]
+    assert all(np.array_equal(a, b) for a, b in zip(first, second))
+
+
+HASH_SCRIPT = """
+import hashlib, numpy as np
+from moorline.io.config import load_config
+from moorline.dynamics import LineSimulator
+from moorline.motions import Surge
+model = load_config("xiong2016-A")
+sim = LineSimulator(model, backend="numba")
+sim.initialise()
+path = Surge(6.0, 10.0).path(model.fairlead)
+h = hashlib.sha256()
+for k in range(1, 41):
+    h.update(sim.advance_path(0.1 * k, path).positions.tobytes())
+print(h.hexdigest())
+"""
+
+
+@pytest.mark.slow
+def test_two_processes_give_the_same_hash():
+    digests = {subprocess.run([sys.executable, "-c", HASH_SCRIPT], capture_output=True,
+                              text=True, check=True, timeout=300).stdout.strip()
+               for _ in range(2)}
+    assert len(digests) == 1 and len(digests.pop()) == 64
+
+
+def test_line_forces_picks_the_backend(case):
+    model = case("A")
+    mesh = discretise(model)
+    assert isinstance(line_forces(model, mesh, "numba"), CompiledLineForces)
+    assert type(line_forces(model, mesh, "numpy")) is LineForces
