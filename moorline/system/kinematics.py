@@ -73,20 +73,23 @@ def rotation_derivatives(angles, order: str = DEFAULT_ORDER, *, second: bool = T
     second derivatives ``d2R[j, k]`` (3, 3, 3, 3); angles are (roll, pitch, yaw) [rad]."""
     angles = np.asarray(angles, dtype=float)
     axes = EULER_ORDERS[check_order(order)]
-    factors = [_elementary(axis, angles[axis]) for axis in axes]
-
-    def product(derivative_of: dict[int, int]) -> np.ndarray:
-        out = np.eye(3)
-        for slot, axis in enumerate(axes):
-            out = out @ factors[slot][derivative_of.get(axis, 0)]
-        return out
-
-    rot = product({})
-    d1 = np.array([product({k: 1}) for k in range(3)])
+    (r1, g1, h1), (r2, g2, h2), (r3, g3, h3) = (_elementary(axis, angles[axis])
+                                                for axis in axes)
+    # slot k of the product is rotated about axis axes[k]; derivatives by the product rule
+    r12, r23 = r1 @ r2, r2 @ r3
+    rot = r12 @ r3
+    by_slot = [g1 @ r23, r1 @ g2 @ r3, r12 @ g3]
+    d1 = np.empty((3, 3, 3))
+    for slot, axis in enumerate(axes):
+        d1[axis] = by_slot[slot]
     d2 = None
     if second:
-        d2 = np.array([[product({j: 2} if j == k else {j: 1, k: 1}) for k in range(3)]
-                       for j in range(3)])
+        pair = {(0, 0): h1 @ r23, (1, 1): r1 @ h2 @ r3, (2, 2): r12 @ h3,
+                (0, 1): g1 @ g2 @ r3, (0, 2): g1 @ r2 @ g3, (1, 2): r1 @ g2 @ g3}
+        d2 = np.empty((3, 3, 3, 3))
+        for (i, j), value in pair.items():
+            d2[axes[i], axes[j]] = value
+            d2[axes[j], axes[i]] = value
     return rot, d1, d2
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError
-from ..prescribed import Surge
+from ..motions import Surge
 from .statics import DOFS
 
 #: Columns of a motion CSV file after ``time``: the pose [m, rad].

@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -15,28 +16,21 @@ from .kinematics import body_points, rotation
 
 @dataclass(frozen=True)
 class LineReport:
-    """One line of a solved system.
+    """One line of a solved system; the summaries are computed when first read.
 
     Attributes
     ----------
     name : str
     result : LineResult  the line's full solution (node positions, segment tensions, end
         forces, TDP, embedded length; :class:`moorline.results.LineResult`).
-    uplift_angle : float  [rad]  angle of the anchor force above the horizontal (positive
-        when the line pulls the padeye up).
-    length_on_seabed : float  [m]  stretched length of line lying on the mudline: the arc
-        from the padeye to the touchdown point less the embedded length.
-    section_tension : tuple of float  [N]  largest segment tension of each section.
-    utilisation : tuple of (float or None)  that tension over the section's
-        ``breaking_load``; None where the section has none.
+    model : LineModel
+    mesh : Mesh
     """
 
     name: str
     result: LineResult
-    uplift_angle: float
-    length_on_seabed: float
-    section_tension: tuple[float, ...]
-    utilisation: tuple[float | None, ...]
+    model: LineModel = field(repr=False)
+    mesh: Mesh = field(repr=False)
 
     @property
     def fairlead_force(self) -> np.ndarray:
@@ -68,6 +62,42 @@ class LineReport:
         """[m]  stretched length below the mudline (zero without soil)."""
         return float(self.result.embedded_length)
 
+    @cached_property
+    def uplift_angle(self) -> float:
+        """[rad]  angle of the anchor force above the horizontal (positive when the line
+        pulls the padeye up)."""
+        anchor = self.result.anchor_force
+        return math.atan2(float(anchor[2]), float(np.hypot(anchor[0], anchor[1])))
+
+    @cached_property
+    def length_on_seabed(self) -> float:
+        """[m]  stretched length of line lying on the mudline: the arc from the padeye to
+        the touchdown point less the embedded length."""
+        arc = _arc_to_tdp(self.result.positions, self.model.environment.mudline)
+        return max(0.0, arc - self.embedded_length)
+
+    @cached_property
+    def section_tension(self) -> tuple[float, ...]:
+        """[N]  largest segment tension of each section."""
+        tension = np.asarray(self.result.segment_tension)
+        return tuple(float(tension[self.mesh.section == k].max())
+                     for k in range(len(self.model.sections)))
+
+    @cached_property
+    def utilisation(self) -> tuple[float | None, ...]:
+        """Each section's largest tension over its ``breaking_load`` (None without one)."""
+        return tuple(None if s.breaking_load is None else peak / s.breaking_load
+                     for s, peak in zip(self.model.sections, self.section_tension))
+
+    def warn_overload(self) -> None:
+        """Warn for every section whose utilisation exceeds 1."""
+        for k, (section, use) in enumerate(zip(self.model.sections, self.utilisation)):
+            if use is not None and use > 1.0:
+                warnings.warn(f"{self.name}: section {k} ({section.name or 'unnamed'}) "
+                              f"carries {self.section_tension[k] / 1e3:.1f} kN, above its "
+                              f"breaking load {section.breaking_load / 1e3:.1f} kN "
+                              f"(utilisation {use:.2f})", stacklevel=4)
+
     def to_dict(self) -> dict:
         """JSON-ready summary in SI units."""
         return {"name": self.name, "fairlead_position": self.result.positions[-1].tolist(),
@@ -83,27 +113,10 @@ class LineReport:
 
 def line_report(name: str, model: LineModel, mesh: Mesh, result: LineResult) -> LineReport:
     """Summarise one solved line; warns when a section's utilisation exceeds 1."""
-    anchor = result.anchor_force
-    uplift = math.atan2(float(anchor[2]), float(np.hypot(anchor[0], anchor[1])))
-    tension = np.asarray(result.segment_tension)
-    section_tension, utilisation = [], []
-    for k, section in enumerate(model.sections):
-        peak = float(tension[mesh.section == k].max())
-        section_tension.append(peak)
-        if section.breaking_load is None:
-            utilisation.append(None)
-            continue
-        utilisation.append(peak / section.breaking_load)
-        if peak > section.breaking_load:
-            warnings.warn(f"{name}: section {k} ({section.name or 'unnamed'}) carries "
-                          f"{peak / 1e3:.1f} kN, above its breaking load "
-                          f"{section.breaking_load / 1e3:.1f} kN (utilisation "
-                          f"{utilisation[-1]:.2f})", stacklevel=3)
-    on_seabed = _arc_to_tdp(result.positions, model.environment.mudline) \
-        - result.embedded_length
-    return LineReport(name=name, result=result, uplift_angle=uplift,
-                      length_on_seabed=max(0.0, on_seabed),
-                      section_tension=tuple(section_tension), utilisation=tuple(utilisation))
+    report = LineReport(name, result, model, mesh)
+    if any(section.breaking_load is not None for section in model.sections):
+        report.warn_overload()
+    return report
 
 
 def _arc_to_tdp(positions: np.ndarray, mudline: float) -> float:

@@ -1,0 +1,123 @@
+"""Mooring-system speed: real-time factor of ``oc4-semi`` (3 lines x 20 segments, the
+bundled MoorDyn deck ``oc4-semi-moordyn``) under a 6-DOF vessel motion, moorline's
+SystemSimulator against MoorDyn (python package ``moordyn``) on the same deck, in the same
+run, at the same coupling step. The best of ``REPEATS`` runs of each (a shared machine
+only ever makes a run slower).
+
+moorline steps implicitly at its default dt_max (0.1 s); MoorDyn explicitly (RK4) at the
+deck's dtM (2 ms, set by the chain's axial wave speed). MoorDyn gets, at each coupling step
+[t, t + dt], the pose at t and the chord velocity to the pose at t + dt; moorline the
+exact pose path.
+
+Run: python benchmarks/bench_system.py [--duration S]
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import shutil
+import tempfile
+import time
+from importlib.resources import as_file, files
+from pathlib import Path
+
+import numpy as np
+
+from moorline.system import load_system
+from moorline.system.simulator import SystemSimulator
+
+REPEATS = 3
+COUPLING_DT = 0.1
+#: The 6-DOF motion: amplitude [m, rad] and period [s] of each DOF (x, y, z, roll, pitch,
+#: yaw), wave-frequency and slow-drift periods mixed, ramped in over the first 10 s.
+AMPLITUDES = np.array([5.0, 3.0, 1.5, 0.03, 0.05, 0.04])
+PERIODS = np.array([60.0, 45.0, 12.0, 25.0, 20.0, 70.0])
+RAMP = 10.0
+
+
+def motion(t: float):
+    """Pose, rate and acceleration at ``t`` [SI]."""
+    w = 2 * np.pi / PERIODS
+    s = min(max(t / RAMP, 0.0), 1.0)
+    r, dr, ddr = (3 * s**2 - 2 * s**3, 6 * s * (1 - s) / RAMP,
+                  (6 - 12 * s) / RAMP**2) if s < 1 else (1.0, 0.0, 0.0)
+    sn, cs = np.sin(w * t), np.cos(w * t)
+    a = AMPLITUDES
+    return (a * r * sn, a * (dr * sn + r * w * cs),
+            a * (ddr * sn + 2 * dr * w * cs - r * w * w * sn))
+
+
+def run_moorline(duration: float) -> tuple[float, float]:
+    """Wall time [s] and the peak fairlead tension [N] of one run."""
+    sim = SystemSimulator(load_system("oc4-semi-moordyn"))
+    sim.initialise(motion(0.0)[0])
+    steps = int(round(duration / COUPLING_DT))
+    peak = 0.0
+    start = time.perf_counter()
+    for k in range(1, steps + 1):
+        result = sim.advance_path(k * COUPLING_DT, motion)
+        peak = max(peak, max(line.fairlead_tension for line in result.lines))
+    return time.perf_counter() - start, peak
+
+
+def run_moordyn(deck: Path, duration: float) -> tuple[float, float]:
+    """Wall time [s] (initial conditions excluded) and the peak fairlead tension [N]."""
+    import moordyn
+
+    from moorline.crosscheck import _quiet_stdout
+
+    steps = int(round(duration / COUPLING_DT))
+    with _quiet_stdout():
+        system = moordyn.Create(str(deck))
+        moordyn.SetVerbosity(system, moordyn.LEVEL_ERR)
+        moordyn.Init(system, motion(0.0)[0].tolist(), [0.0] * 6)
+        lines = [moordyn.GetLine(system, i) for i in (1, 2, 3)]
+        peak = 0.0
+        start = time.perf_counter()
+        for k in range(steps):
+            t = k * COUPLING_DT
+            pose, pose_next = motion(t)[0], motion(t + COUPLING_DT)[0]
+            moordyn.Step(system, pose.tolist(), ((pose_next - pose) / COUPLING_DT).tolist(),
+                         t, COUPLING_DT)
+            peak = max(peak, max(moordyn.GetLineFairTen(line) for line in lines))
+        wall = time.perf_counter() - start
+        moordyn.Close(system)
+    return wall, peak
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--duration", type=float, default=60.0, help="simulated time [s]")
+    args = parser.parse_args()
+    print(f"oc4-semi (3 x 20 segments), 6-DOF motion, {args.duration:g} s, coupling step "
+          f"{COUPLING_DT} s, best of {REPEATS}")
+    ours = [run_moorline(args.duration) for _ in range(REPEATS)]
+    wall = min(w for w, _ in ours)
+    print(f"  moorline SystemSimulator: real-time factor {args.duration / wall:8.1f}, "
+          f"peak fairlead tension {ours[0][1] / 1e3:.1f} kN")
+    try:
+        import moordyn  # noqa: F401
+    except ImportError:
+        print("  MoorDyn: not installed (pip install moordyn)")
+        return
+    with tempfile.TemporaryDirectory() as tmp, \
+            as_file(files("moorline") / "cases" / "systems" / "oc4-semi-moordyn.dat") as src:
+        deck = Path(shutil.copy(src, tmp))
+        theirs = [run_moordyn(deck, args.duration) for _ in range(REPEATS)]
+    their_wall = min(w for w, _ in theirs)
+    print(f"  MoorDyn {moordyn_version()}:            real-time factor "
+          f"{args.duration / their_wall:8.1f}, peak fairlead tension "
+          f"{theirs[0][1] / 1e3:.1f} kN")
+    print(f"  moorline / MoorDyn speed: {their_wall / wall:.2f}")
+
+
+def moordyn_version() -> str:
+    try:
+        from importlib.metadata import version
+        return version("moordyn")
+    except Exception:  # noqa: BLE001
+        return "?"
+
+
+if __name__ == "__main__":
+    main()
