@@ -20,7 +20,8 @@ from .adapter import CONFIGS_DIR, DEFAULTS_FILE
 #: The host's requirements (pythonfmu's deploy command reads resources/requirements.txt).
 REQUIREMENTS = "numpy>=1.23\nscipy>=1.9\nnumba>=0.58\ntomli>=2; python_version < '3.11'\n"
 #: What of the package goes into the FMU: the code and the bundled cases' data.
-PACKAGE_GLOBS = ("**/*.py", "cases/*.toml", "cases/*.dat")
+PACKAGE_GLOBS = ("**/*.py", "cases/*.toml", "cases/*.dat", "cases/systems/*.toml",
+                 "cases/systems/*.dat")
 #: The model options every moorline FMU declares.
 OPTIONS = {"canGetAndSetFMUstate": True, "canSerializeFMUstate": True}
 
