@@ -26,6 +26,8 @@ CATEGORIES = {
     "test_jacobians": "unit",
     "test_moordyn_io": "unit",
     "test_optional_deps": "unit",
+    "test_regression_snapshots": "unit",
+    "test_values": "unit",
     "test_statics_validation": "validation",
     "test_section52": "validation",
     "test_moordyn": "validation",

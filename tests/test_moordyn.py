@@ -50,22 +50,36 @@ def deck_file(tmp_path):
 
 @pytest.mark.parametrize("key", ["case-D", pytest.param("catenary", marks=pytest.mark.slow)])
 def test_static_forces_match_moordyn(deck_file, key):
-    """Fairlead force within 0.5%, anchor force within 1% of MoorDyn's."""
+    """Fairlead tension within 2e-4, anchor tension within 1e-3, fairlead force components
+    within 2e-4 of the fairlead tension, of MoorDyn's.
+
+    Achieved: fairlead 2.0e-5 (Case D) and 3.9e-5 (catenary), anchor 3.5e-6 and 2.0e-4,
+    components 2.8e-5 and 5.2e-5; MoorDyn's dynamic initial condition stops when the tensions
+    change by less than threshIC = 1e-5 per check, so it settles to about 2e-5. The
+    tolerances are about 5 times the worst achieved.
+    """
     path = deck_file(key)
     deck = read_moordyn_deck(path)
     ours = solve_static(deck.model)
     fairlead, anchor = moordyn_static(path, deck)
-    assert np.linalg.norm(fairlead) == pytest.approx(ours.fairlead_tension, rel=0.005)
-    assert np.linalg.norm(anchor) == pytest.approx(ours.anchor_tension, rel=0.01)
-    np.testing.assert_allclose(fairlead, ours.fairlead_force, atol=0.005 * ours.fairlead_tension)
+    assert np.linalg.norm(fairlead) == pytest.approx(ours.fairlead_tension, rel=2e-4)
+    assert np.linalg.norm(anchor) == pytest.approx(ours.anchor_tension, rel=1e-3)
+    np.testing.assert_allclose(fairlead, ours.fairlead_force, atol=2e-4 * ours.fairlead_tension)
+
+
+#: Tolerance on the last period's peak fairlead tension against MoorDyn's, per deck: about 3
+#: times the achieved 0.095% (Case D) and 0.46% (the catenary, whose touchdown node lands
+#: on MoorDyn's penalty seabed between the two tools' steps).
+SURGE_PEAK_TOLERANCE = {"case-D": 3e-3, "catenary": 1e-2}
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("key", DECKS)
 def test_surge_matches_moordyn(deck_file, key):
-    """x = x0 + r(t) a sin(2 pi t / T) after a one-period smooth ramp, two more periods: max and
-    mean fairlead tension of the last period within 2% of MoorDyn's, MoorDyn at the deck's
-    dtM (1 ms), where halving dtM changes its peak by < 0.2%."""
+    """x = x0 + r(t) a sin(2 pi t / T) after a one-period smooth ramp, two more periods: max
+    fairlead tension of the last period within :data:`SURGE_PEAK_TOLERANCE`, its mean within
+    0.1% (achieved 0.026% and 0.007%) of MoorDyn's, MoorDyn at the deck's dtM (1 ms), where
+    halving dtM changes its peak by < 0.2% (achieved 5e-7 and 8e-6)."""
     path = deck_file(key)
     deck = read_moordyn_deck(path)
     amplitude, period = SURGES[key]
@@ -78,8 +92,8 @@ def test_surge_matches_moordyn(deck_file, key):
     assert finer.last_period_stats(period)["fairlead_tension"]["max"] == pytest.approx(
         peak, rel=0.002)
     our_peak, our_mean = (ours["fairlead_tension"][s] for s in ("max", "mean"))
-    assert our_peak == pytest.approx(peak, rel=0.02)
-    assert our_mean == pytest.approx(mean, rel=0.02)
+    assert our_peak == pytest.approx(peak, rel=SURGE_PEAK_TOLERANCE[key])
+    assert our_mean == pytest.approx(mean, rel=1e-3)
 
 
 def test_moordyn_reads_the_soil_extension(tmp_path):

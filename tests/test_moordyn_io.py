@@ -217,10 +217,10 @@ def test_main_export(tmp_path, capsys):
 
 
 def test_catenary_test_deck_reads():
-    """The three-chain catenary of tests/test_moordyn.py: 55 segments, ground chain laid."""
+    """The three-chain catenary of tests/test_moordyn.py: 55 segments (its statics against the
+    elastic catenary: tests/test_references.py)."""
     model = read_moordyn(DATA / "catenary-3chain.dat")
     assert discretise(model).n_segments == 55
-    assert solve_static(model).tdp_position[0] == pytest.approx(-149.9, abs=0.1)
 
 
 def test_nonlinear_ea_is_an_error(tmp_path):

@@ -70,22 +70,45 @@ def test_slow_surge_tdp_amplitude():
     assert 0.5 * (stats["max"] - stats["min"]) == pytest.approx(5.65, rel=0.15)
 
 
+def relative_to_a(stats, letter, load, stat):
+    """Case ``letter``'s statistic relative to Case A's [%]."""
+    return 100 * (stats[letter][load][stat] / stats["A"][load][stat] - 1)
+
+
+#: The paper's C and D relative to A at 6 m / 10 s [%] (Section 5.2).
+PAPER_WAVE_VS_A = {("fairlead_tension", "max"): (4.4, 2.8),
+                   ("fairlead_tension", "mean"): (-4.6, -3.9),
+                   ("anchor_tension", "max"): (5.4, 3.0), ("anchor_tension", "mean"): (-3.1, -3.7)}
+
+
 def test_wave_surge_case_a_peak_and_ordering(capsys):
-    """a = 6 m, T = 10 s: Case A's max fairlead tension within 4% of 5604.3 kN and below the
-    maximum of Case C (Case D: next test); the paper's other A-vs-C/D differences printed
-    beside ours."""
+    """a = 6 m, T = 10 s: Case A's max fairlead tension within 4% of 5604.3 kN; the orderings
+    of the peaks that the model reproduces: Case C's fairlead peak above A's (paper +4.4%,
+    here +1.3%), and C's and D's anchor peaks above A's, each within 2 points of the
+    paper's +5.4% and +3.0% (here +4.1% and +1.8%). D's fairlead peak and the means are not
+    reproduced: the xfails below. The paper's differences are printed beside ours."""
     stats = {c: wave(c).last_period_stats(10.0) for c in "ACD"}
     peak_a = stats["A"]["fairlead_tension"]["max"] / KN
     assert peak_a == pytest.approx(5604.3, rel=0.04)
-    assert stats["C"]["fairlead_tension"]["max"] / KN > peak_a
-    paper = {("fairlead_tension", "max"): (4.4, 2.8), ("fairlead_tension", "mean"): (-4.6, -3.9),
-             ("anchor_tension", "max"): (5.4, 3.0), ("anchor_tension", "mean"): (-3.1, -3.7)}
+    assert relative_to_a(stats, "C", "fairlead_tension", "max") > 0
+    for letter, paper in zip("CD", PAPER_WAVE_VS_A[("anchor_tension", "max")]):
+        ours = relative_to_a(stats, letter, "anchor_tension", "max")
+        assert 0 < ours and abs(ours - paper) <= 2.0, (letter, ours)
     with capsys.disabled():
         print("\nSection 5.2, 6 m / 10 s: C and D relative to A [%], paper | moorline")
-        for (load, stat), (pc, pd) in paper.items():
-            a = stats["A"][load][stat]
-            oc, od = (100 * (stats[c][load][stat] / a - 1) for c in "CD")
+        for (load, stat), (pc, pd) in PAPER_WAVE_VS_A.items():
+            oc, od = (relative_to_a(stats, c, load, stat) for c in "CD")
             print(f"  {load:16s} {stat:4s}  C {pc:+5.1f} | {oc:+5.1f}   D {pd:+5.1f} | {od:+5.1f}")
+
+
+@pytest.mark.xfail(reason="measured: the mean fairlead tension of C and D is 0.1% and 0.9% above "
+                          "A's, the mean anchor tension 4.3% and 3.7% above (paper: 4.6%, 3.9%, "
+                          "3.1% and 3.7% below); open")
+def test_wave_surge_means_of_c_and_d_below_case_a():
+    stats = {c: wave(c).last_period_stats(10.0) for c in "ACD"}
+    for load in ("fairlead_tension", "anchor_tension"):
+        for letter in "CD":
+            assert relative_to_a(stats, letter, load, "mean") < 0, (load, letter)
 
 
 @pytest.mark.xfail(reason="measured: Case D's peak is within 0.2% of Case A's (5780 vs 5789 kN at "

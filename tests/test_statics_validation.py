@@ -145,24 +145,87 @@ def test_stiffness_curve_monotonic_and_consistent(case):
     assert at_200.fairlead_tension == pytest.approx(plain.fairlead_tension, rel=1e-9)
 
 
+def external_loads(model, mesh, positions):
+    """The loads on the line's nodes other than its tensions, from the paper's laws written
+    out here (not the force modules): wet weight (Eq. 4), soil friction and bearing (Eq. 8-12,
+    18-19) and the seabed contact, each lumped half on the end nodes of its segment (Fig. 4).
+
+    The soil's shear strength is integrated over each segment's embedded part by a
+    400-point midpoint rule along its chord (the model uses the closed form); friction is
+    mobilised as ``C tanh(T / C)`` and the bearing direction regularised near the vertical
+    by ``VERTICAL_GUARD``, the two documented departures of moorline.forces.soil from the
+    paper's fully mobilised, unit-normal law (both below 1e-12 and 0.5% here).
+    """
+    from moorline.forces.soil import VERTICAL_GUARD
+
+    env = model.environment
+    weights = np.concatenate([[sec.wet_mass * env.gravity] * n for sec, n in
+                              zip(model.sections, np.bincount(mesh.section))])
+    seg = np.zeros((mesh.n_segments, 3))
+    seg[:, 2] = -weights * mesh.length
+    delta = np.diff(positions, axis=0)
+    chord = np.linalg.norm(delta, axis=1)
+    tau = delta / chord[:, None]
+    node = np.zeros_like(positions)
+    if model.soil is not None:
+        soil = model.soil
+        xi = (np.arange(400) + 0.5) / 400
+        depth = env.mudline - (positions[:-1, None, 2] + xi * delta[:, None, 2])
+        strength = mesh.length * np.mean(np.where(depth > 0, soil.su0 + soil.su_gradient
+                                                  * depth, 0.0), axis=1)
+        capacity = soil.e_tangential * mesh.diameter * strength
+        tension = mesh.axial_stiffness * np.maximum(chord / mesh.length - 1.0, 0.0)
+        friction = np.where(capacity > 0, capacity * np.tanh(tension / np.where(
+            capacity > 0, capacity, 1.0)), 0.0)
+        up = np.array([0.0, 0.0, 1.0]) - tau[:, 2:3] * tau
+        normal = up / np.sqrt(1.0 - tau[:, 2:3] ** 2 + VERTICAL_GUARD**2)
+        bearing = soil.e_normal * soil.nc * mesh.diameter * strength
+        seg += -friction[:, None] * tau + bearing[:, None] * normal
+    else:
+        area = np.zeros(mesh.n_nodes)
+        area[:-1] += 0.5 * mesh.diameter * mesh.length
+        area[1:] += 0.5 * mesh.diameter * mesh.length
+        node[:, 2] = model.seabed.stiffness * area * np.maximum(env.mudline - positions[:, 2], 0)
+    node[:-1] += 0.5 * seg
+    node[1:] += 0.5 * seg
+    return node
+
+
 @pytest.mark.parametrize("letter", "ABCD")
 @pytest.mark.parametrize("fairlead", [(165, 0, 0), (180, 0, 0), (215, 0, 0), (200, 20, 0),
                                       (200, -20, 0), (150, 0, 0)])
-def test_static_converges(case, letter, fairlead):
-    """Residual <= 1e-6 of the largest tension, slack to taut and out of plane.
+def test_static_solution_is_in_global_equilibrium(case, letter, fairlead):
+    """Slack to taut and out of plane: the line's forces on the padeye and the fairlead
+    balance the weight, soil and seabed loads of :func:`external_loads`, in force and in
+    moment about the origin (tensions are internal and central: they cancel in both).
 
-    Case A with the fairlead at x = 150 m is the exception, and must fail clearly: the line
-    is slack at its embedded padeye (the solutions exist down to x = 164.5 m, where the first
-    segment's tension has fallen to 0.1 kN), and the paper's static bearing, always at its
-    capacity (about 40 kN/m at 10 m depth, eleven times the chain's weight), has nothing to
-    balance it on slack chain.
+    Tolerance 5e-5 of the largest tension (moments: times the line's length): the solver
+    leaves up to 1e-6 of it at each of the 35 interior nodes, which add up to 3.5e-5 at most
+    (achieved <= 1e-7). A wrong sign or factor in a load the solver applies moves the
+    balance by that load's share, percents for Case A's friction and bearing.
+
+    Case A with the fairlead at x = 150 m must fail clearly instead: the line is slack at
+    its embedded padeye (the solutions exist down to x = 164.5 m, where the first segment's
+    tension has fallen to 0.1 kN), and the paper's static bearing, always at its capacity
+    (about 40 kN/m at 10 m depth, eleven times the chain's weight), has nothing to balance
+    it on slack chain.
     """
+    from moorline.mesh import discretise
+
+    model = case(letter)
     if letter == "A" and fairlead[0] == 150:
         with pytest.raises(ConvergenceError, match="embedded segments are slack"):
-            solve_static(case(letter), list(fairlead))
+            solve_static(model, list(fairlead))
         return
-    res = solve_static(case(letter), list(fairlead))
-    assert res.residual <= 1e-6 * res.segment_tension.max()
+    res = solve_static(model, list(fairlead))
+    y = res.positions
+    loads = external_loads(model, discretise(model), y)
+    scale = res.segment_tension.max()
+    ends = res.anchor_force + res.fairlead_force
+    assert np.max(np.abs(ends - loads.sum(axis=0))) <= 5e-5 * scale
+    moment_ends = np.cross(y[0], res.anchor_force) + np.cross(y[-1], res.fairlead_force)
+    moment_loads = np.cross(y, loads).sum(axis=0)
+    assert np.max(np.abs(moment_ends - moment_loads)) <= 5e-5 * scale * model.length
 
 
 # ----------------------------------------------------------------------------- seabed
