@@ -11,8 +11,9 @@ Every test carries one category marker (pyproject.toml registers them):
 A module's category comes from :data:`CATEGORIES` (by module name, then by prefix); a test
 or module marked with a category itself keeps it. ``slow`` marks the tests that take over
 about 0.75 s on the development machine (every one over 2 s among them), so that
-``pytest -m "not slow"`` is the fast inner loop; the terminal summary names unmarked tests
-that took over :data:`SLOW_SECONDS`.
+``pytest -m "not slow"`` is the fast inner loop (with the tests that load an FMU,
+:data:`SLOW_FIXTURES`); the terminal summary names unmarked tests that took over
+:data:`SLOW_SECONDS`.
 """
 import pytest
 
@@ -39,6 +40,9 @@ CATEGORIES = {
 #: Category of modules not listed above, by the start of their name; "unit" otherwise.
 PREFIXES = (("test_fmu", "integration"), ("test_cli", "integration"),
             ("test_system", "integration"), ("test_regression", "unit"))
+#: Tests using these fixtures are slow: every session's first FMU instance compiles the numba
+#: kernels of the moorline copy bundled in the FMU (8-12 s here), whichever test loads it.
+SLOW_FIXTURES = {"fmu", "fmu_path"}
 #: A test not marked slow that runs longer than this [s] is named in the summary.
 SLOW_SECONDS = 2.0
 
@@ -59,6 +63,8 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if not any(item.get_closest_marker(name) for name in CATEGORY_MARKERS):
             item.add_marker(getattr(pytest.mark, category_of(item.path.stem)))
+        if SLOW_FIXTURES & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.slow)
 
 
 _unmarked_slow: list[tuple[str, float]] = []

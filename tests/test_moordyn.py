@@ -96,6 +96,7 @@ def test_surge_matches_moordyn(deck_file, key):
     assert our_mean == pytest.approx(mean, rel=1e-3)
 
 
+@pytest.mark.unit
 def test_moordyn_reads_the_soil_extension(tmp_path):
     """MoorDyn warns "Unrecognized option" about the Soil* options and reads the deck."""
     path = Path(shutil.copy(str(files("moorline") / "cases" / "xiong2016-A.dat"), tmp_path))

@@ -28,6 +28,7 @@ def test_installed_dependency_is_returned(monkeypatch):
     assert require("json").dumps([1]) == "[1]"
 
 
+@pytest.mark.slow      # two fresh pytest processes
 def test_a_module_level_require_fails_a_ci_run(tmp_path):
     """A test module that needs a missing dependency makes ``pytest`` exit non-zero under CI
     (a collection error) and zero outside it (skipped, the other tests run)."""

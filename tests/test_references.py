@@ -16,6 +16,7 @@ from moorline import Environment, LineModel, Section, Soil, solve_static
 from moorline.dynamics import LineSimulator, SimulatorState
 from moorline.io.config import load_config
 from moorline.io.moordyn import read_moordyn
+from test_statics_validation import pulled_embedded_chain
 
 KN = 1e3
 RHO = 1025.0
@@ -87,16 +88,9 @@ def test_embedded_chain_with_friction_follows_neubecker_randolph(t_star, theta_d
     bearing = lambda z: soil.e_normal * soil.nc * d * soil.su_gradient * z  # noqa: E731
     _, _, x_pad, length, path = embedded_chain_ode(t_target, theta_target, depth,
                                                    friction=friction, bearing=bearing)
-    n_elements, spring = 20, 100.0
-    reach = spring * 1.1
-    fairlead = [-x_pad + reach * np.cos(theta_target), 0.0,
-                -300.0 + reach * np.sin(theta_target)]
-    sections = [Section(length=length, diameter=d, axial_stiffness=1e11, wet_mass=0.0,
-                        segment_length=length / n_elements * (1 + 1e-9)),
-                Section(length=spring, diameter=d, axial_stiffness=10 * t_target, wet_mass=0.0,
-                        segment_length=spring)]
-    model = LineModel(sections, anchor=[0, 0, -310.0], fairlead=fairlead,
-                      environment=Environment(water_depth=300.0), soil=soil)
+    n_elements = 20
+    model = pulled_embedded_chain(length, n_elements, -x_pad, theta_target, t_target, soil, d)
+    fairlead = model.fairlead
     shape = path(np.linspace(length, 0.0, n_elements + 1))
     start = np.column_stack([shape[3] - x_pad, np.zeros(n_elements + 1), -300.0 - shape[2]])
     res = solve_static(model, initial=np.vstack([start, fairlead]))
@@ -281,3 +275,30 @@ def test_catenary_deck_against_the_elastic_catenary():
     assert -res.fairlead_force[0] == pytest.approx(h, rel=2e-3)
     assert res.fairlead_tension == pytest.approx(np.hypot(h, v), rel=2e-3)
     assert res.tdp_position[0] == pytest.approx(-520.0 + lying(h, s2), abs=5.0)
+
+
+# ----------------------------------------------------------------------------- tension
+def test_tension_is_elastic_and_tension_only():
+    """Eq. 2-3 with the rule that a line cannot push (REFERENCE.md 1), by hand: segments
+    stretched, at their length and shortened; T = EA max(l/L - 1, 0), pulling the two end
+    nodes toward each other."""
+    from moorline.forces import SegmentGeometry
+    from moorline.forces.tension import tension_load
+    from moorline.mesh import discretise
+
+    section = Section(length=40.0, diameter=0.1, axial_stiffness=2e8, wet_mass=10.0,
+                      segment_length=10.0)
+    model = LineModel([section], anchor=[0, 0, -50.0], fairlead=[40.0, 0, -50.0],
+                      environment=Environment(water_depth=100.0))
+    mesh = discretise(model)
+    chords = np.array([10.01, 10.0, 9.9, 10.002])              # strain 1e-3, 0, -1e-2, 2e-4
+    turn = np.array([[0.6, 0.0, 0.8], [0.0, 1.0, 0.0], [-0.8, 0.0, 0.6]])
+    y = np.concatenate([[0.0], np.cumsum(chords)])[:, None] * turn[0]
+    tension, load = tension_load(mesh, SegmentGeometry.of(y))
+    expected = 2e8 * np.array([1e-3, 0.0, 0.0, 2e-4])
+    np.testing.assert_allclose(tension, expected, rtol=1e-9, atol=1e-6)
+    pull = expected[:, None] * turn[0]
+    nodal = np.zeros_like(y)
+    nodal[:-1] += pull
+    nodal[1:] -= pull
+    np.testing.assert_allclose(load.force, nodal, rtol=1e-9, atol=1e-6)

@@ -158,6 +158,7 @@ def test_fairlead_paths_agree_at_fine_output_steps():
     assert stats["linear"] == pytest.approx(stats["exact"], rel=5e-3)
 
 
+@pytest.mark.slow      # starts a fresh Python process
 def test_parameters_are_flat_and_the_id_is_stable_across_processes():
     case = LoadCase(line="xiong2016-A", motion=Surge(6.0, 10.0), duration=40.0,
                     solver=SolverOptions(dt_max=0.05), name="label only")

@@ -129,6 +129,7 @@ def test_wave_surge_tdp_range_high_end():
     assert wave("A").last_period_stats(10.0)["tdp_x"]["max"] == pytest.approx(15.4, abs=1.5)
 
 
+@pytest.mark.unit          # convergence of the model with itself
 def test_wave_surge_converged_in_dt():
     """Halving dt_max from its default (0.1 s) moves the Case A peak by < 0.5%."""
     base = wave("A").last_period_stats(10.0)["fairlead_tension"]["max"]
@@ -136,6 +137,7 @@ def test_wave_surge_converged_in_dt():
     assert abs(half / base - 1) < 0.005
 
 
+@pytest.mark.unit
 def test_wave_surge_converged_in_segments():
     """Halving every segment length moves the Case A peak by < 1%."""
     base = wave("A").last_period_stats(10.0)["fairlead_tension"]["max"]
@@ -143,6 +145,7 @@ def test_wave_surge_converged_in_segments():
     assert abs(fine / base - 1) < 0.01
 
 
+@pytest.mark.unit
 def test_soil_regularisation_insensitive():
     """Halving the soil slip distance (1 cm -> 5 mm) moves Case A's peak fairlead and anchor
     tensions by < 1%."""
@@ -151,6 +154,7 @@ def test_soil_regularisation_insensitive():
         assert abs(half[load]["max"] / base[load]["max"] - 1) < 0.01
 
 
+@pytest.mark.unit          # against the model's own statics
 def test_quasi_static_limit_matches_stiffness_curve():
     """A 2000 s surge of Case D follows the static stiffness curve within 0.5%.
 

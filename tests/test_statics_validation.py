@@ -32,6 +32,22 @@ def inverse_catenary(t_star: float, theta0: float):
     return x_of, arc_of
 
 
+def pulled_embedded_chain(length, n_elements, x_mud, theta0, tension, soil, d):
+    """A weightless, stiff chain (EA 1e11 N) from a padeye 10 m below the mudline (300 m water),
+    cut into ``n_elements``, pulled through the mudline with ``tension`` [N] at ``theta0``
+    [rad] by a weightless soft spring (100 m, EA 10 T) whose far end is placed so that it
+    pulls that way where the chain meets the mudline, ``x_mud`` [m] from the padeye."""
+    spring = 100.0
+    reach = spring * (1 + 0.1)
+    fairlead = [x_mud + reach * np.cos(theta0), 0.0, -300.0 + reach * np.sin(theta0)]
+    sections = [Section(length=length, diameter=d, axial_stiffness=1e11, wet_mass=0.0,
+                        segment_length=length / n_elements * (1 + 1e-9)),
+                Section(length=spring, diameter=d, axial_stiffness=10 * tension, wet_mass=0.0,
+                        segment_length=spring)]
+    return LineModel(sections, anchor=[0, 0, -310.0], fairlead=fairlead,
+                     environment=Environment(water_depth=300.0), soil=soil)
+
+
 @pytest.mark.parametrize("t_star,theta_deg", [(2, 1), (2, 10), (2, 30), (20, 1), (20, 10),
                                                (20, 30)])
 def test_table1_embedded_profile(t_star, theta_deg):
@@ -58,15 +74,8 @@ def test_table1_embedded_profile(t_star, theta_deg):
     theta0 = np.radians(theta_deg)
     x_of, arc_of = inverse_catenary(t_star, theta0)
     length, x_mud = depth * arc_of(1.0), depth * x_of(1.0)
-    spring = 100.0
-    reach = spring * (1 + 0.1)
-    fairlead = [x_mud + reach * np.cos(theta0), 0.0, -300.0 + reach * np.sin(theta0)]
-    sections = [Section(length=length, diameter=d, axial_stiffness=1e11, wet_mass=0.0,
-                        segment_length=length / n_elements * (1 + 1e-9)),
-                Section(length=spring, diameter=d, axial_stiffness=10 * tension, wet_mass=0.0,
-                        segment_length=spring)]
-    model = LineModel(sections, anchor=[0, 0, -310.0], fairlead=fairlead,
-                      environment=Environment(water_depth=300.0), soil=soil)
+    model = pulled_embedded_chain(length, n_elements, x_mud, theta0, tension, soil, d)
+    fairlead = model.fairlead
     # start Newton on the analytic curve (a weightless line has no catenary to start from)
     arc = np.linspace(length, 0.0, n_elements + 1) / depth
     z_start = np.array([brentq(lambda z: arc_of(z) - a, 0.0, 1.0) if 0 < a < arc[0] else
@@ -133,6 +142,7 @@ def test_table4_fairlead_and_tdp(case, letter):
             assert g / KN == pytest.approx(w, rel=0.005), f"column {k}"
 
 
+@pytest.mark.unit          # self-consistency, no outside reference
 def test_stiffness_curve_monotonic_and_consistent(case):
     model = case("A")
     xs = np.linspace(180.0, 212.0, 17)
