@@ -1,4 +1,4 @@
-"""Command line: ``moorline cases | static | stiffness | simulate | export-moordyn | system``.
+"""Command line: ``moorline cases | static | stiffness | simulate | export-moordyn | system | fmu run``.
 
 One ``_cmd_<name>(args)`` function per subcommand, registered in :func:`build_parser`;
 heavy imports happen inside the commands. Configuration errors exit with status 2 and
@@ -205,6 +205,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     from .system.cli import add_parser as add_system_parser   # moorline system ...
     add_system_parser(commands)
+    from .fmu.cli import add_parser as add_fmu_parser         # moorline fmu run ...
+    add_fmu_parser(commands)
     return parser
 
 
