@@ -1,60 +1,111 @@
-"""Dynamic solver speed: real-time factor of the paper's wave-frequency surge (6 m / 10 s)
-for Cases A and D at the default dt_max, and the wall time per step and per force
-evaluation (one Newton iteration: loads, Jacobian, banded LU) against the number of
-segments (ratios within this one run). Every figure is the best of ``REPEATS`` runs:
-timings on a shared machine only ever come out slower than the code is, so the fastest is
-the least disturbed.
+"""Dynamic solver speed on both backends, measured side by side in one run:
 
-Run: python benchmarks/bench_dynamics.py
+- the real-time factor (simulated s / wall s) of the paper's wave-frequency surge (6 m /
+  10 s, 4 periods, output every 0.1 s = the default dt_max) for Cases A and D, with the
+  numba kernels and with the numpy reference, their ratio and their solver work (equal);
+- the wall time per step and per force evaluation of the kernels against the number of
+  segments (Case D cut 1, 4, 16 and 64 times finer: 36 to 2304 segments), and the
+  per-segment cost relative to the 36-segment line;
+- the kernels' import time, cold compile time and warm-cache load time (fresh processes).
+
+Every figure is the best of ``REPEATS`` runs (a shared machine only ever makes code look
+slower than it is). Run: python benchmarks/bench_dynamics.py
 """
 from __future__ import annotations
 
-import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
 
+from moorline.dynamics import LineSimulator
 from moorline.dynamics.simulator import DEFAULT_DT_MAX
 from moorline.io.config import load_config
-from moorline.mesh import discretise, refined
+from moorline.mesh import refined
 from moorline.motions import Surge
-from moorline.runs import LoadCase, run_case
 
 REPEATS = 3
+SURGE = Surge(6.0, 10.0)
 
 
-def main() -> None:
-    surge = Surge(6.0, 10.0)
-    print(f"6 m / 10 s surge, 4 periods, output every {DEFAULT_DT_MAX} s = dt_max (default)")
+def surge_run(model, backend: str, duration: float, output_dt: float = DEFAULT_DT_MAX):
+    """(wall time of the time loop [s], simulator, peak fairlead tension [N])."""
+    sim = LineSimulator(model, backend=backend)
+    start = sim.initialise()
+    path = SURGE.path(start.positions[-1])
+    steps = int(round(duration / output_dt))
+    peak = 0.0
+    t0 = time.perf_counter()
+    for k in range(1, steps + 1):
+        peak = max(peak, sim.advance_path(k * output_dt, path).fairlead_tension)
+    return time.perf_counter() - t0, sim, peak
+
+
+def best(model, backend: str, duration: float, repeats: int = REPEATS):
+    runs = [surge_run(model, backend, duration) for _ in range(repeats)]
+    return min(runs, key=lambda run: run[0])
+
+
+def real_time_factors() -> None:
+    duration = 4 * SURGE.period
+    print(f"6 m / 10 s surge, {duration:g} s, output every {DEFAULT_DT_MAX} s = dt_max")
+    print(f"  {'case':6}{'numba RTF':>11}{'numpy RTF':>11}{'ratio':>8}  solver work (both)")
     for letter in "AD":
-        rtf = 0.0
-        case = LoadCase(line=f"xiong2016-{letter}", motion=surge, duration=40.0,
-                        output_dt=DEFAULT_DT_MAX)
-        for _ in range(REPEATS):
-            result = run_case(case)
-            rtf = max(rtf, result.series.real_time_factor)
-        peak = result.statistics["fairlead_tension"]["max"]
-        work = result.solver
-        print(f"  Case {letter}: real-time factor {rtf:6.1f}, "
-              f"{work.evaluations / work.steps:.1f} force evaluations/step, "
-              f"peak fairlead tension {peak / 1e3:.1f} kN")
-    print("\nWall time per step, Case D, the first 40 steps of the ramp:")
+        model = load_config(f"xiong2016-{letter}")
+        fast, slow = best(model, "numba", duration), best(model, "numpy", duration)
+        same = fast[1].stats == slow[1].stats
+        print(f"  {letter:6}{duration / fast[0]:11.0f}{duration / slow[0]:11.0f}"
+              f"{slow[0] / fast[0]:8.1f}  {fast[1].stats.evaluations} evaluations, "
+              f"{fast[1].stats.factorisations} factorisations"
+              + ("" if same else f"  (numpy: {slow[1].stats})")
+              + f", peak {fast[2] / 1e3:.1f} kN")
+
+
+def scaling() -> None:
+    print("\nWall time per step with the kernels, Case D, the first 40 steps of the ramp:")
     base = None
     for factor in (1, 4, 16, 64):
         model = refined(load_config("xiong2016-D"), factor)
         steps = 40
-        per_step = per_evaluation = math.inf
-        case = LoadCase(line=model, motion=Surge(6.0, 10.0), duration=steps * DEFAULT_DT_MAX,
-                        output_dt=DEFAULT_DT_MAX)
-        for _ in range(REPEATS):
-            result = run_case(case)
-            wall = result.series.wall_time
-            per_step = min(per_step, wall / steps)
-            per_evaluation = min(per_evaluation, wall / result.solver.evaluations)
-        n = discretise(model).n_segments
+        wall, sim, _ = best(model, "numba", steps * DEFAULT_DT_MAX)
+        n = sim.mesh.n_segments
+        per_evaluation = wall / sim.stats.evaluations
         base = base or per_evaluation / n
-        print(f"  {n:5d} segments: {per_step * 1e3:6.2f} ms/step, "
-              f"{result.solver.evaluations / steps:4.1f} force evaluations/step, "
-              f"{per_evaluation * 1e3:6.3f} ms each, per segment x{per_evaluation / n / base:.2f} "
-              f"of the 36-segment line"
-              + ("" if result.ok else f"  (failed: {result.failure})"))
+        print(f"  {n:5d} segments: {wall / steps * 1e3:7.3f} ms/step, "
+              f"{sim.stats.evaluations / steps:4.1f} evaluations/step, "
+              f"{per_evaluation * 1e6:8.1f} us each, {per_evaluation / n * 1e9:6.0f} ns per "
+              f"segment (x{per_evaluation / n / base:.2f} of the 36-segment line)")
+
+
+TIMED = """
+import time
+t0 = time.perf_counter()
+import moorline.kernels.step, moorline.kernels.statics
+t1 = time.perf_counter()
+from moorline.kernels.cache import warm
+warm()
+print(t1 - t0, time.perf_counter() - t1)
+"""
+
+
+def compile_times() -> None:
+    """Import, cold compile (an empty cache folder) and warm-cache load, fresh processes."""
+    print("\nKernels in a fresh process (import of the kernel modules incl. numba, then "
+          "compile or cache load of every kernel):")
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        for label in ("cold compile", "warm cache  "):
+            out = subprocess.run([sys.executable, "-c", TIMED], env=env, check=True,
+                                 capture_output=True, text=True).stdout.split()
+            print(f"  {label}: import {float(out[0]):.2f} s, kernels {float(out[1]):.3f} s")
+
+
+def main() -> None:
+    real_time_factors()
+    scaling()
+    compile_times()
+
 
 if __name__ == "__main__":
     main()

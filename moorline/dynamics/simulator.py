@@ -114,12 +114,14 @@ class LineSimulator:
         self.forces: LineForces = line_forces(model, self.mesh, self.backend)
         if self.backend == "numba":
             from ..kernels.cache import warm
-            from ..kernels.dynamics import newton_step as compiled_step
+            from ..kernels.dynamics import CompiledStepper
             warm()              # compile (or load) here, not in the first step
-            self._step = functools.partial(compiled_step, self.forces.line)
+            self._step = CompiledStepper(self.forces.line)
         else:
             self._step = functools.partial(newton_step, self.forces)
         self._max_step = MAX_STEP * float(np.min(self.mesh.length))
+        plain = StepSettings(self.tolerance, self.max_iterations, self._max_step)
+        self._settings = (plain, replace(plain, damped_after=DAMPED_AFTER))
         self._state: SimulatorState | None = None
         self._result: LineResult | None = None
         self._fairlead_velocity = np.zeros(3)
@@ -202,11 +204,13 @@ class LineSimulator:
         n = max(1, math.ceil(span / self.dt_max * (1 - 1e-12)))
         for k in range(1, n + 1):
             t_next = start + span * k / n if k < n else time
-            state, result = self._step_with_retries(state, t_next, path)
+            state, outcome = self._step_with_retries(state, t_next, path)
         self._state = state
         self._fairlead_velocity = state.velocities[-1].copy()
-        self._result = result
-        return result
+        self._result = self._result_of(state, outcome.tension, outcome.node_force,
+                                       outcome.embedded_fraction, outcome.iterations,
+                                       outcome.residual)
+        return self._result
 
     # ---------------------------------------------------------------- internals
     def _require_started(self) -> None:
@@ -222,9 +226,9 @@ class LineSimulator:
             try:
                 for k in range(1, pieces + 1):
                     t_k = state.time + (t_next - state.time) * k / pieces if k < pieces else t_next
-                    trial, result = self._newton_step(trial, t_k, path,
-                                                      DAMPED_AFTER if halving else None)
-                return trial, result
+                    trial, outcome = self._newton_step(trial, t_k, path,
+                                                       DAMPED_AFTER if halving else None)
+                return trial, outcome
             except ConvergenceError as exc:
                 error = exc
                 if halving == 0:
@@ -237,9 +241,10 @@ class LineSimulator:
     def _newton_step(self, state: SimulatorState, t1: float, path,
                      damped_after: int | None = None):
         """Solve one step to ``t1`` (:func:`moorline.dynamics.step.newton_step`), count its
-        work, and raise ConvergenceError if it failed."""
-        settings = StepSettings(self.tolerance, self.max_iterations, self._max_step,
-                                damped_after)
+        work, and raise ConvergenceError if it failed; the new state and the StepOutcome."""
+        settings = self._settings[damped_after is not None]
+        if damped_after is not None and settings.damped_after != damped_after:
+            settings = replace(settings, damped_after=damped_after)
         out = self._step(self.scheme, state, t1, path(t1), settings)
         self.stats.evaluations += out.evaluations
         self.stats.factorisations += out.factorisations
@@ -247,8 +252,7 @@ class LineSimulator:
             raise ConvergenceError(f"Newton did not converge at t = {t1:.6g} s",
                                    iterations=out.iterations, residual=out.residual, time=t1)
         self.stats.steps += 1
-        return out.state, self._result_of(out.state, out.tension, out.node_force,
-                                          out.embedded_fraction, out.iterations, out.residual)
+        return out.state, out
 
     def _result_of(self, state: SimulatorState, tension: np.ndarray, node_force: np.ndarray,
                    fraction: np.ndarray, iterations: int, residual: float) -> LineResult:

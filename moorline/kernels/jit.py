@@ -15,13 +15,19 @@ LOG = logging.getLogger("moorline.kernels")
 _warned = []
 
 
-def kernel(func):
+def kernel(func, **options):
     """Compile ``func`` lazily with ``cache=True`` (or without a cache, see the module)."""
     try:
-        return njit(cache=True, error_model="numpy")(func)
+        return njit(cache=True, error_model="numpy", **options)(func)
     except RuntimeError as exc:          # "cannot cache function ...: no locator available"
         if not _warned:
             _warned.append(True)
             LOG.warning("moorline kernels compile without a disk cache (%s); set "
                         "NUMBA_CACHE_DIR to a writable folder to keep them", exc)
-        return njit(cache=False, error_model="numpy")(func)
+        return njit(cache=False, error_model="numpy", **options)(func)
+
+
+def inlined(func):
+    """A small kernel inlined into its callers (numba's ``inline="always"``: no call, no
+    reference counting of the arrays it is given, per segment)."""
+    return kernel(func, inline="always")

@@ -17,13 +17,13 @@ import numpy as np
 from ..forces.seabed import DAMPING_ONSET as SEABED_ONSET
 from ..forces.soil import VERTICAL_GUARD
 from ..forces.tension import DAMPING_ONSET as TENSION_ONSET
-from .jit import kernel
+from .jit import inlined, kernel
 from .layout import (AREA, BED_C, BED_K, CAN, CAT, CDN, CDT, DAMP, DAMPED, DIAM, E_N, E_T, EA,
                      HAS_CAT, HAS_CURRENT, HAS_SOIL, MASS, MUDLINE, NC, NC_DYNAMIC, RHO, SLIP,
                      SU0, SU_K, WEIGHT, L)
 
 
-@kernel
+@inlined
 def dot3(a0, a1, a2, b0, b1, b2):
     """``a . b`` summed as numpy's einsum sums three terms, ``(a0 b0 + a2 b2) + a1 b1``
     (so that the kernels reproduce the reference bit for bit)."""
@@ -85,7 +85,7 @@ def embedment(y, seg, par, fraction, strength, dstrength):
             dstrength[j, 0], dstrength[j, 1] = -d_lo, -d_hi
 
 
-@kernel
+@inlined
 def add_spring(diag, upper, lower, j, k):
     """Add the blocks of a segment pulling its nodes along k: (-k, k, k, -k) (as
     :func:`moorline.forces.tension._spring_blocks`)."""
@@ -97,7 +97,7 @@ def add_spring(diag, upper, lower, j, k):
             lower[j, p, q] += k[p, q]
 
 
-@kernel
+@inlined
 def _pull(j, t, axial, length, tau, tt, pr, k, effect, diag, upper, lower):
     """Segment j's tension t: its nodal forces (Eq. 3) into ``effect[0]`` and its stiffness
     ``K = axial tau tau^T + (T/l)(I - tau tau^T)`` (Eq. 15-17) into the blocks; leaves
@@ -114,7 +114,7 @@ def _pull(j, t, axial, length, tau, tt, pr, k, effect, diag, upper, lower):
         effect[0, j + 1, p] -= t * tau[j, p]
 
 
-@kernel
+@inlined
 def _add_lumped(diag, upper, lower, j, ga, gb):
     """Add the blocks of a segment force G lumped half on each end node, given dG/dy_a and
     dG/dy_b (:func:`moorline.forces.lumped_blocks`)."""
@@ -126,7 +126,7 @@ def _add_lumped(diag, upper, lower, j, ga, gb):
             lower[j, p, q] += 0.5 * ga[p, q]
 
 
-@kernel
+@inlined
 def _accumulate(total, term):
     """``total += term`` for (n, 3, 3) blocks (one effect's diagonal added whole, so that
     the sum is the reference's sum of effects, bit for bit)."""
@@ -136,14 +136,14 @@ def _accumulate(total, term):
                 total[i, p, q] += term[i, p, q]
 
 
-@kernel
+@inlined
 def _current(cz, cvel, z, out):
     """Current velocity at height z by linear interpolation (numpy.interp, Current.at)."""
     for c in range(3):
         out[c] = np.interp(z, cz, cvel[:, c])
 
 
-@kernel
+@inlined
 def _seabed(y, v, node, par, damped, effect, jy_d, jv_d):
     """Penalty contact with a rigid mudline (:func:`moorline.forces.seabed.seabed_load`),
     with its damping (fading in over SEABED_ONSET) when ``damped``, ``v`` the velocities."""

@@ -15,10 +15,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .jit import kernel
+from .jit import inlined, kernel
 
 
-@kernel
+@inlined
 def _factor3(a, piv):
     """LU of the 3x3 block ``a`` in place with partial pivoting; False if singular."""
     for c in range(3):
@@ -45,7 +45,7 @@ def _factor3(a, piv):
     return True
 
 
-@kernel
+@inlined
 def _solve3(a, piv, b):
     """Solve with a block factorised by :func:`_factor3`, ``b`` (3,) in place."""
     for c in range(3):
