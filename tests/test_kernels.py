@@ -11,6 +11,7 @@ with identical solver counts and series within 1e-9 of each quantity's scale (me
 """
 from __future__ import annotations
 
+import importlib.util
 import subprocess
 import sys
 from dataclasses import replace
@@ -18,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from optional_deps import require
 
 from moorline.banded import BlockTridiagonal, banded_solver
 from moorline.dynamics import LineSimulator
@@ -30,6 +32,7 @@ from moorline.model import Current
 from moorline.motions import Surge
 from moorline.statics import solve_static, stiffness_curve
 
+ROOT = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).parent / "data"
 LOADS = 1e-12
 LU = 1e-11
@@ -271,3 +274,72 @@ def test_line_forces_picks_the_backend(case):
     mesh = discretise(model)
     assert isinstance(line_forces(model, mesh, "numba"), CompiledLineForces)
     assert type(line_forces(model, mesh, "numpy")) is LineForces
+
+
+FIRST_STEP_SCRIPT = """
+import sys, time, shutil
+from fmpy import read_model_description, extract
+from fmpy.fmi2 import FMU2Slave
+fmu = sys.argv[1]
+md = read_model_description(fmu)
+folder = extract(fmu)
+slave = FMU2Slave(guid=md.guid, unzipDirectory=folder, instanceName="first",
+                  modelIdentifier=md.coSimulation.modelIdentifier)
+slave.instantiate()
+slave.setupExperiment(startTime=0.0)
+slave.enterInitializationMode()
+slave.exitInitializationMode()
+t0 = time.perf_counter()
+slave.doStep(0.0, 0.1)
+print(time.perf_counter() - t0)
+slave.terminate()
+slave.freeInstance()
+shutil.rmtree(folder, ignore_errors=True)
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.integration
+def test_a_fresh_fmu_loads_its_shipped_kernels_instead_of_compiling(tmp_path):
+    """The FMU ships the warmed kernel cache: a freshly extracted copy, in a fresh process,
+    makes its first doStep in well under a second (a cold compile takes 20 s and more),
+    and compiles, where it must, at instantiation, not in doStep."""
+    require("fmpy")
+    require("pythonfmu")
+    spec = importlib.util.spec_from_file_location("build_fmu", ROOT / "build_fmu.py")
+    build_fmu = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(build_fmu)
+    fmu = build_fmu.build("xiong2016-A", tmp_path)
+    first = float(subprocess.run([sys.executable, "-c", FIRST_STEP_SCRIPT, str(fmu)],
+                                 capture_output=True, text=True, check=True,
+                                 timeout=600).stdout.split()[-1])
+    assert first < 1.0
+
+
+class RisingCurrent:
+    """A uniform current along +y growing in time, accelerating at 0.2 m/s^2 (not steady)."""
+
+    steady = False
+
+    def velocity(self, points, time):
+        return np.tile([0.0, 0.1 + 0.2 * time, 0.0], (len(points), 1))
+
+    def acceleration(self, points, time):
+        return np.tile([0.0, 0.2, 0.0], (len(points), 1))
+
+
+def test_time_and_fluid_kinematics_reach_the_loads(case):
+    """The assembler's environment seam: the drag follows the kinematics' velocity at the
+    time given, the Froude-Krylov load its acceleration; a simulator with such kinematics
+    runs on the reference backend (the kernels take a steady current only)."""
+    model = case("D")
+    mesh = discretise(model)
+    y = solve_static(model).positions
+    v = np.zeros_like(y)
+    zero = np.zeros((mesh.n_segments, 3))
+    forces = LineForces(model, mesh, RisingCurrent())
+    early, late = forces.dynamic(y, v, zero, zero, 0.0), forces.dynamic(y, v, zero, zero, 1.0)
+    assert np.sum(late.by_effect["drag"][:, 1]) > np.sum(early.by_effect["drag"][:, 1]) > 0
+    assert np.sum(early.by_effect["froude_krylov"][:, 1]) > 0
+    assert LineSimulator(model, kinematics=RisingCurrent()).backend == "numpy"
+    assert LineSimulator(model).backend == "numba"

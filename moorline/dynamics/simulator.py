@@ -14,8 +14,8 @@ import numpy as np
 
 from ..errors import ConfigError, ConvergenceError
 from ..forces.assembly import LineForces
-from ..kernels import resolve_backend
-from ..kernels.assembly import line_forces
+from ..forces.fluid import FluidKinematics
+from ..kernels.assembly import CompiledLineForces, line_forces
 from ..mesh import Mesh, discretise
 from ..model import LineModel
 from ..newton import MAX_STEP, TOLERANCE
@@ -88,6 +88,9 @@ class LineSimulator:
         numba imports, else the numpy reference with one warning), "numba" or "numpy".
         Both give the same solver work and results to rounding (the tests hold them to
         1e-9).
+    kinematics : FluidKinematics, optional  the water's motion at segment midpoints and
+        time (:mod:`moorline.forces.fluid`); defaults to the model's steady current. Other
+        kinematics (waves) run on the numpy backend.
 
     Attributes
     ----------
@@ -98,7 +101,8 @@ class LineSimulator:
     def __init__(self, model: LineModel, *, dt_max: float = DEFAULT_DT_MAX,
                  scheme: str = DEFAULT_SCHEME, rho_inf: float = DEFAULT_RHO_INF,
                  tolerance: float = TOLERANCE, max_iterations: int = 25,
-                 max_halvings: int = 6, mesh: Mesh | None = None, backend: str = "auto"):
+                 max_halvings: int = 6, mesh: Mesh | None = None, backend: str = "auto",
+                 kinematics: FluidKinematics | None = None):
         if not (isinstance(dt_max, (int, float)) and math.isfinite(dt_max) and dt_max > 0):
             raise ConfigError("dt_max", dt_max, "must be a positive number of seconds")
         if not (isinstance(tolerance, (int, float)) and 0 < tolerance < 1):
@@ -110,8 +114,8 @@ class LineSimulator:
         self.tolerance = float(tolerance)
         self.max_iterations = int(max_iterations)
         self.max_halvings = int(max_halvings)
-        self.backend = resolve_backend(backend)
-        self.forces: LineForces = line_forces(model, self.mesh, self.backend)
+        self.forces: LineForces = line_forces(model, self.mesh, backend, kinematics)
+        self.backend = "numba" if isinstance(self.forces, CompiledLineForces) else "numpy"
         if self.backend == "numba":
             from ..kernels.cache import warm
             from ..kernels.dynamics import CompiledStepper
