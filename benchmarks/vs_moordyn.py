@@ -21,17 +21,20 @@ from __future__ import annotations
 import argparse
 import re
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 
-from moorline.crosscheck import moordyn_surge, surge_case
-from moorline.dynamics.simulator import DEFAULT_DT_MAX
-from moorline.io.moordyn import MoorDynDeck, read_moordyn_deck, write_moordyn
-from moorline.mesh import discretise, refined
-from moorline.motions import Surge
-from moorline.runs import TimeSeries, run_case
-
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))    # validation/ sits at the repository root, outside the package
+
+from moorline import solve_static  # noqa: E402
+from moorline.dynamics.simulator import DEFAULT_DT_MAX  # noqa: E402
+from moorline.io.moordyn import MoorDynDeck, read_moordyn_deck, write_moordyn  # noqa: E402
+from moorline.mesh import discretise, refined  # noqa: E402
+from moorline.motions import Surge  # noqa: E402
+from moorline.runs import TimeSeries, run_case  # noqa: E402
+from validation.crosscheck import moordyn_surge, surge_case  # noqa: E402
 KN = 1e3
 
 
@@ -69,7 +72,7 @@ def refined_deck(path: Path, factor: int, folder: Path) -> Path:
     model = refined(read_moordyn_deck(path).model, factor, keep_damping_ratio=True)
     options = {k: v for k, v in deck_options(path).items() if k.lower() != "dtm"}
     out = folder / f"{path.stem}-x{factor}.dat"
-    write_moordyn(model, out, options=options)
+    write_moordyn(model, out, positions=solve_static(model).positions, options=options)
     return out
 
 

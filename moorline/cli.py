@@ -12,6 +12,7 @@ import json
 import sys
 from typing import Sequence
 
+from .console import fail as _fail, run_stopped
 from .errors import ConfigError, ConvergenceError
 
 KN = 1e3
@@ -99,8 +100,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         plot_time_series(series, args.plot, f"{model.name}: a = {args.amplitude:g} m, "
                                             f"T = {args.period:g} s")
     if not result.ok:
-        return _fail(f"run stopped at t = {series.failure_time:.6g} s: {series.failure}"
-                     + (f" (CSV written up to the failure: {args.csv})" if args.csv else ""), 1)
+        return run_stopped(series.failure_time, series.failure, args.csv)
     stats = result.summary()
     if args.json:
         print(json.dumps({"case": model.name, **stats}))
@@ -112,9 +112,25 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def _cmd_export_moordyn(args: argparse.Namespace) -> int:
-    from .io.moordyn import main_export
+    """Write the case as a MoorDyn deck with its Free points at the static equilibrium (so
+    that MoorDyn's initial-condition solver starts near it), or on the chord when the
+    statics fail."""
+    import warnings
 
-    return main_export(args.config, args.out)
+    from .io import load_config
+    from .io.moordyn import write_moordyn
+    from .statics import solve_static
+
+    model = load_config(args.config)
+    try:
+        positions = solve_static(model).positions
+    except ConvergenceError:
+        warnings.warn(f"{model.name}: no static equilibrium; free points written on the "
+                      f"chord", stacklevel=2)
+        positions = None
+    write_moordyn(model, args.out, positions=positions)
+    print(f"{model.name}: wrote {args.out}")
+    return 0
 
 
 class _progress:
@@ -208,11 +224,6 @@ def build_parser() -> argparse.ArgumentParser:
     from .fmu.cli import add_parser as add_fmu_parser         # moorline fmu run ...
     add_fmu_parser(commands)
     return parser
-
-
-def _fail(message: str, status: int) -> int:
-    print(f"moorline: error: {' '.join(message.split())}", file=sys.stderr)
-    return status
 
 
 def main(argv: Sequence[str] | None = None) -> int:

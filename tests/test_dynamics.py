@@ -260,7 +260,7 @@ def test_catenary_on_the_seabed_runs_at_coarse_steps():
     cross-check's coupling step, tests/test_moordyn.py)."""
     from pathlib import Path
 
-    from moorline.crosscheck import surge_case
+    from validation.crosscheck import surge_case
     from moorline.io.moordyn import read_moordyn_deck
 
     deck = read_moordyn_deck(Path(__file__).parent / "data" / "catenary-3chain.dat")

@@ -11,7 +11,7 @@ initial-condition solver (``ICgenDynamic 1``, ``TmaxIC 300``, ``threshIC 1e-5``)
 settles the damped lines to 2e-5 of the fairlead tension.
 
 Forces are the line's forces on the fairlead and the padeye; MoorDyn's are the coupled
-point's force and the net force on the padeye end node (see :mod:`moorline.crosscheck`).
+point's force and the net force on the padeye end node (see :mod:`validation.crosscheck`).
 """
 from __future__ import annotations
 
@@ -27,7 +27,7 @@ from optional_deps import require  # noqa: E402
 moordyn = require("moordyn")
 
 from moorline import solve_static  # noqa: E402
-from moorline.crosscheck import moordyn_static, moordyn_surge, surge_case  # noqa: E402
+from validation.crosscheck import moordyn_static, moordyn_surge, surge_case  # noqa: E402
 from moorline.io.moordyn import read_moordyn, read_moordyn_deck  # noqa: E402
 from moorline.motions import Surge  # noqa: E402
 from moorline.runs import run_case  # noqa: E402

@@ -12,7 +12,8 @@ import pytest
 
 from moorline import ConfigError, Current, discretise, solve_static
 from moorline.io.config import load_config
-from moorline.io.moordyn import main_export, read_moordyn, read_moordyn_deck, write_moordyn
+from moorline import cli
+from moorline.io.moordyn import read_moordyn, read_moordyn_deck, write_moordyn
 
 DATA = Path(__file__).parent / "data"
 
@@ -208,12 +209,33 @@ def test_writer_refuses_a_current(tmp_path):
         write_moordyn(model, tmp_path / "c.dat")
 
 
-def test_main_export(tmp_path, capsys):
+def test_export_moordyn_command(tmp_path, capsys):
+    """``moorline export-moordyn`` places the Free points at the static equilibrium."""
     out = tmp_path / "d.dat"
-    assert main_export("xiong2016-D", str(out)) == 0
+    assert cli.main(["export-moordyn", "xiong2016-D", str(out)]) == 0
     assert "xiong2016-D: wrote" in capsys.readouterr().out
+    static = solve_static(load_config("xiong2016-D"))
     assert solve_static(read_moordyn(out)).fairlead_tension == pytest.approx(
-        solve_static(load_config("xiong2016-D")).fairlead_tension, rel=1e-9)
+        static.fairlead_tension, rel=1e-9)
+    free = [line.split() for line in out.read_text().splitlines() if " Free " in line]
+    junction = discretise(load_config("xiong2016-D")).arc_length.tolist().index(20.0)
+    np.testing.assert_allclose([float(v) for v in free[0][2:5]],
+                               static.positions[junction], atol=1e-6)
+
+
+def test_writer_places_free_points_where_it_is_told(tmp_path):
+    """On the chord by default; at the given node positions otherwise (the writer solves
+    nothing)."""
+    model = load_config("xiong2016-D")
+    mesh = discretise(model)
+    chord = tmp_path / "chord.dat"
+    write_moordyn(model, chord)
+    share = mesh.arc_length[10] / mesh.arc_length[-1]
+    row = next(line for line in chord.read_text().splitlines() if " Free " in line).split()
+    np.testing.assert_allclose([float(v) for v in row[2:5]],
+                               model.anchor + share * (model.fairlead - model.anchor), atol=1e-9)
+    with pytest.raises(ConfigError, match="node positions"):
+        write_moordyn(model, tmp_path / "bad.dat", positions=np.zeros((3, 3)))
 
 
 def test_catenary_test_deck_reads():

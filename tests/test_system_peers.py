@@ -84,9 +84,9 @@ def _moordyn_load(deck: Path, pose: np.ndarray) -> np.ndarray:
     """MoorDyn's force and moment on its coupled body at ``pose``, from its initial-
     condition solve with the body held there (the deck's dynamic relaxation to 1e-5)."""
     moordyn = require("moordyn")
-    from moorline.crosscheck import _quiet_stdout
+    from validation.crosscheck import quiet_stdout
 
-    with _quiet_stdout():
+    with quiet_stdout():
         system = moordyn.Create(str(deck))
         try:
             moordyn.SetVerbosity(system, moordyn.LEVEL_ERR)

@@ -55,11 +55,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ConfigError, ConvergenceError
+from ..errors import ConfigError
 from ..mesh import Mesh, discretise
 from ..model import (DEFAULT_SEABED_DAMPING, DEFAULT_SEABED_STIFFNESS, Environment, LineModel,
                      Seabed, Section, Soil)
-from ..statics import solve_static
 
 #: Section headers, as phrases of the header line's words, and the kind of section.
 _HEADERS = (
@@ -521,16 +520,18 @@ def _runs(mesh: Mesh) -> list[tuple[int, int, float]]:
     return [(section, count, count * length) for section, count, length in runs]
 
 
-def _junctions(model: LineModel, mesh: Mesh, nodes: list[int]) -> np.ndarray:
-    """Positions of the nodes ``nodes`` [m]: the static equilibrium, so that MoorDyn's
-    initial-condition solver starts near it, or (when the statics fail) the chord."""
-    try:
-        return np.round(solve_static(model, mesh=mesh).positions[nodes], 6) + 0.0
-    except ConvergenceError:
-        warnings.warn(f"{model.name}: no static equilibrium; free points written on the "
-                      f"chord", stacklevel=2)
+def _junctions(model: LineModel, mesh: Mesh, nodes: list[int],
+               positions: np.ndarray | None) -> np.ndarray:
+    """Positions of the nodes ``nodes`` [m], rounded to the micrometre: taken from
+    ``positions`` (every node of the line, e.g. a static solution), or on the chord."""
+    if positions is None:
         share = mesh.arc_length[nodes] / mesh.arc_length[-1]
         return model.anchor + share[:, None] * (model.fairlead - model.anchor)
+    positions = np.asarray(positions, dtype=float)
+    if positions.shape != (mesh.n_nodes, 3) or not np.all(np.isfinite(positions)):
+        raise ConfigError("positions", positions.shape,
+                          f"must be the {mesh.n_nodes} node positions (n, 3) of the line [m]")
+    return np.round(positions[nodes], 6) + 0.0
 
 
 def _type_names(model: LineModel) -> list[str]:
@@ -597,15 +598,15 @@ def _option_rows(model: LineModel, dt: float, options: Mapping[str, object]) -> 
     return rows + [f"{value} {name}" for name, value in values.items()]
 
 
-def write_moordyn(model: LineModel, path: str | Path, *, dt_max: float | None = None,
+def write_moordyn(model: LineModel, path: str | Path, *, positions: np.ndarray | None = None,
+                  dt_max: float | None = None,
                   options: Mapping[str, object] | None = None) -> None:
     """Write ``model`` as a MoorDyn v2 input file that MoorDyn runs.
 
     Every run of equal segments of a section becomes one MoorDyn line (the fine zone of
-    ``model.mesh`` is a line of its own), joined by massless Free points placed at the
-    static equilibrium, so that :func:`read_moordyn` gives back the same discretisation and
-    MoorDyn's initial-condition solver starts near its equilibrium. The soil cannot be
-    modelled by MoorDyn: it is written as the Soil* extension options with a comment.
+    ``model.mesh`` is a line of its own), joined by massless Free points, so that
+    :func:`read_moordyn` gives back the same discretisation. The soil cannot be modelled by
+    MoorDyn: it is written as the Soil* extension options with a comment.
 
     Parameters
     ----------
@@ -613,6 +614,10 @@ def write_moordyn(model: LineModel, path: str | Path, *, dt_max: float | None = 
         The line; a current profile cannot be written (MoorDyn reads currents from files).
     path : str or Path
         The file to write.
+    positions : ndarray (n_nodes, 3), optional  [m]
+        Node positions of the line (``discretise(model)``'s nodes, e.g. the static
+        equilibrium's), where the Free points are placed so that MoorDyn's initial-condition
+        solver starts near them; default: on the chord from padeye to fairlead.
     dt_max : float, optional  [s]
         MoorDyn's ``dtM``; default :func:`moordyn_time_step` of the mesh.
     options : mapping, optional
@@ -624,7 +629,8 @@ def write_moordyn(model: LineModel, path: str | Path, *, dt_max: float | None = 
     Raises
     ------
     ConfigError
-        When the model has a current profile or ``dt_max`` is not positive.
+        When the model has a current profile, ``dt_max`` is not positive or ``positions``
+        are not the line's nodes.
     """
     if model.environment.current is not None:
         raise ConfigError("environment.current", "profile",
@@ -642,7 +648,7 @@ def write_moordyn(model: LineModel, path: str | Path, *, dt_max: float | None = 
         "---------------------- LINE TYPES -----------------------------------",
         *_type_rows(model, names),
         "---------------------- POINTS ---------------------------------------",
-        *_point_rows(model, _junctions(model, mesh, nodes)),
+        *_point_rows(model, _junctions(model, mesh, nodes, positions)),
         "---------------------- LINES ----------------------------------------",
         *_line_rows(runs, names),
         "---------------------- OPTIONS --------------------------------------",
@@ -652,26 +658,3 @@ def write_moordyn(model: LineModel, path: str | Path, *, dt_max: float | None = 
         f"FairTen{len(runs)}", "AnchTen1",
         "------------------------- need this line ----------------------------", ""])
     Path(path).write_text(text, encoding="utf-8")
-
-
-def main_export(source: str, out: str) -> int:
-    """``moorline export-moordyn CASE_OR_FILE OUT.dat``: write a case as a MoorDyn deck.
-
-    Parameters
-    ----------
-    source : str
-        A bundled case name, a TOML configuration or a MoorDyn input file.
-    out : str
-        The MoorDyn input file to write.
-
-    Returns
-    -------
-    int
-        The exit status, 0.
-    """
-    from .config import load_config
-
-    model = load_config(source)
-    write_moordyn(model, out)
-    print(f"{model.name}: wrote {out}")
-    return 0

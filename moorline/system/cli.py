@@ -125,9 +125,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         from .series import plot_series
         plot_series(series, args.plot, f"{system.name}: {label}")
     if series.failure is not None:
-        from ..cli import _fail
-        return _fail(f"run stopped at t = {series.failure_time:.6g} s: {series.failure}"
-                     + (f" (CSV written up to the failure: {args.csv})" if args.csv else ""), 1)
+        from ..console import run_stopped
+        return run_stopped(series.failure_time, series.failure, args.csv)
     window = args.period if args.period else duration
     stats = {**series.stats(window), "real_time_factor": series.real_time_factor,
              "solver": vars(sim.stats)}

@@ -1,5 +1,8 @@
 """One MoorDyn deck in MoorDyn and in moorline: static forces and a prescribed surge.
 
+Not part of the package (it runs MoorDyn and redirects the process's stdout descriptor
+while MoorDyn prints): tests and benchmarks import it as ``validation.crosscheck``.
+
 Needs the optional ``moordyn`` package (``pip install moorline[moordyn]``), imported when a
 MoorDyn function is called. Both tools read the same file (:mod:`moorline.io.moordyn`) and
 follow the same fairlead motion (:mod:`moorline.motions`) about the deck's fairlead:
@@ -22,9 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .io.moordyn import MoorDynDeck
-from .motions import Surge
-from .runs import LoadCase, SolverOptions, TimeSeries
+from moorline.io.moordyn import MoorDynDeck
+from moorline.motions import Surge
+from moorline.runs import LoadCase, SolverOptions, TimeSeries
 
 #: The channels of a MoorDyn run's series.
 MOORDYN_COLUMNS = ("time", "fairlead_x", "fairlead_y", "fairlead_z", "fairlead_fx",
@@ -32,7 +35,7 @@ MOORDYN_COLUMNS = ("time", "fairlead_x", "fairlead_y", "fairlead_z", "fairlead_f
 
 
 @contextlib.contextmanager
-def _quiet_stdout():
+def quiet_stdout():
     """Send file descriptor 1 to /dev/null: MoorDyn prints its banner and a progress line
     at every step there, whatever its verbosity."""
     sys.stdout.flush()
@@ -52,7 +55,7 @@ def _moordyn_system(path: Path, x0: np.ndarray, dtm: float | None):
     """A MoorDyn system of ``path`` at its initial conditions with the fairlead at ``x0``."""
     import moordyn
 
-    with _quiet_stdout():
+    with quiet_stdout():
         system = moordyn.Create(str(path))
         moordyn.SetVerbosity(system, moordyn.LEVEL_ERR)
         if dtm is not None:
@@ -124,7 +127,7 @@ def moordyn_surge(path: str | Path, deck: MoorDynDeck, surge: Surge, duration: f
     rows[0] = [0.0, *motion(0.0)[0], *first, np.linalg.norm(first)]
     start = time.perf_counter()
     try:
-        with _quiet_stdout():
+        with quiet_stdout():
             for k in range(1, steps + 1):
                 t0, t1 = (k - 1) * dt, k * dt
                 x0, x1 = motion(t0)[0], motion(t1)[0]
