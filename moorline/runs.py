@@ -37,7 +37,7 @@ import math
 import time as _clock
 from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
@@ -46,6 +46,9 @@ from .fmu.line import LINE_CHANNELS
 from .model import LineModel
 from .motions import MOTIONS, Harmonic, MotionTable, Surge
 from .results import LineResult
+
+if TYPE_CHECKING:
+    from .dynamics import SolverStats
 
 #: Columns of a line's time series, in CSV order (SI units): time, then the line's channels
 #: that a result has a value for (declared once, in :data:`moorline.fmu.line.LINE_CHANNELS`).
@@ -328,7 +331,7 @@ class CaseResult:
     case: LoadCase
     series: TimeSeries
     statistics: dict | None
-    solver: "SolverStats"  # noqa: F821 (moorline.dynamics, imported when a case runs)
+    solver: SolverStats
 
     @property
     def failure(self) -> ConvergenceError | ConfigError | None:

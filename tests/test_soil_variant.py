@@ -18,6 +18,7 @@ from moorline.forces.soil import capacities, embedment
 from moorline.mesh import discretise
 from moorline.motions import Surge
 from moorline.runs import LoadCase, run_case
+from validation.xiong2016 import WAVE_PEAK_A, WAVE_SURGE, WAVE_TDP_RANGE
 
 
 def without_nc(model):
@@ -50,13 +51,14 @@ def test_without_nc_reaches_the_papers_tdp_range_at_6m_10s(case):
     """Case A, 6 m / 10 s: TDP x within the paper's 6.7-15.4 m, +-1.5 m at each end (the
     tolerance of tests/test_section52.py, where the paper's model reaches 12.2 m), and the
     peak fairlead tension within 4% of 5604.3 kN as the paper's model."""
-    result = run_case(LoadCase(line=without_nc(case("A")), motion=Surge(6.0, 10.0),
-                               duration=40.0))
+    result = run_case(LoadCase(line=without_nc(case("A")), motion=Surge(*WAVE_SURGE),
+                               duration=4 * WAVE_SURGE[1]))
     assert result.ok, result.failure
     tdp = result.statistics["tdp_x"]
-    assert tdp["min"] == pytest.approx(6.7, abs=1.5)
-    assert tdp["max"] == pytest.approx(15.4, abs=1.5)
-    assert result.statistics["fairlead_tension"]["max"] / 1e3 == pytest.approx(5604.3, rel=0.04)
+    assert tdp["min"] == pytest.approx(WAVE_TDP_RANGE[0], abs=1.5)
+    assert tdp["max"] == pytest.approx(WAVE_TDP_RANGE[1], abs=1.5)
+    assert result.statistics["fairlead_tension"]["max"] / 1e3 == pytest.approx(WAVE_PEAK_A,
+                                                                               rel=0.04)
 
 
 @pytest.mark.unit

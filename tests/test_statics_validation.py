@@ -1,97 +1,39 @@
 """Static validation against the paper's Tables 1, 3 and 4 and analytic catenaries."""
 import numpy as np
 import pytest
-from scipy.integrate import quad
-from scipy.optimize import brentq, fsolve
+from scipy.optimize import fsolve
 
-from moorline import (ConvergenceError, Environment, LineModel, Section, Soil, solve_static,
+from moorline import (ConvergenceError, Environment, LineModel, Section, solve_static,
                       stiffness_curve)
+
+from validation.inverse_catenary import embedded_profile, pulled_embedded_chain  # noqa: F401
+from validation.xiong2016 import TABLE4  # fairlead Fx, Fz, total; TDP Fx, Fz, total [kN]
 
 KN = 1e3
 
 
 # ----------------------------------------------------------------------------- Table 1
-def inverse_catenary(t_star: float, theta0: float):
-    """Embedded chain profile of Neubecker & Randolph (1995) re-derived (docs/reference.md,
-    "Validation targets").
-
-    Assumptions: weightless chain, no friction, so the tension T is constant along the
-    embedded length; bearing per unit length growing linearly with depth, ``Q = k' z``
-    with ``k' = E_n D N_c k`` (Eq. 32). With s the arc length from the mudline downward and
-    theta the angle below the horizontal, the normal balance is ``T dtheta/ds = Q``. With
-    ``dz/ds = sin theta``: ``T sin(theta) dtheta = k' z dz``, so
-    ``cos(theta) = cos(theta0) - z*^2 / (2 T*)`` in ``z* = z/H``, ``T* = T/(k' H^2)``
-    (Eq. 33's T* = T_a/(H Q_a), Q_a = k'H), and ``dx*/dz* = cot(theta)``. Eq. 33 is the
-    small-angle form of this. Returns ``x*(z*)``, the horizontal distance from the mudline
-    point toward the padeye, and the embedded length / H.
-    """
-    cos_t = lambda z: np.cos(theta0) - z**2 / (2 * t_star)  # noqa: E731
-    cot = lambda z: cos_t(z) / np.sqrt(1 - cos_t(z) ** 2)  # noqa: E731
-    x_of = lambda z: quad(cot, 0.0, z, limit=200)[0]  # noqa: E731
-    arc_of = lambda z: quad(lambda q: 1 / np.sqrt(1 - cos_t(q) ** 2), 0.0, z, limit=200)[0]  # noqa: E731
-    return x_of, arc_of
-
-
-def pulled_embedded_chain(length, n_elements, x_mud, theta0, tension, soil, d):
-    """A weightless, stiff chain (EA 1e11 N) from a padeye 10 m below the mudline (300 m water),
-    cut into ``n_elements``, pulled through the mudline with ``tension`` [N] at ``theta0``
-    [rad] by a weightless soft spring (100 m, EA 10 T) whose far end is placed so that it
-    pulls that way where the chain meets the mudline, ``x_mud`` [m] from the padeye."""
-    spring = 100.0
-    reach = spring * (1 + 0.1)
-    fairlead = [x_mud + reach * np.cos(theta0), 0.0, -300.0 + reach * np.sin(theta0)]
-    sections = [Section(length=length, diameter=d, axial_stiffness=1e11, wet_mass=0.0,
-                        segment_length=length / n_elements * (1 + 1e-9)),
-                Section(length=spring, diameter=d, axial_stiffness=10 * tension, wet_mass=0.0,
-                        segment_length=spring)]
-    return LineModel(sections, anchor=[0, 0, -310.0], fairlead=fairlead,
-                     environment=Environment(water_depth=300.0), soil=soil)
-
-
 @pytest.mark.parametrize("t_star,theta_deg", [(2, 1), (2, 10), (2, 30), (20, 1), (20, 10),
                                                (20, 30)])
 def test_table1_embedded_profile(t_star, theta_deg):
     """x* within 0.01 of the inverse catenary over the embedded depth.
 
-    Model: the embedded chain (padeye at depth H = 10 m, length from the analytic curve,
-    weightless, no friction, EA = 1e11 N: strain < 1e-4, inextensible as the analytic
-    solution) pulled through the mudline by a weightless soft spring (100 m, EA = 10 T) whose
-    far end is placed so that it pulls with T at theta0: with both ends of a stiff chain held
-    instead, T* would hang on the chain length to within its extreme sensitivity. The
-    model's own T* and theta0 are checked (1%, 0.1 deg), then its profile, x* measured from
-    its own mudline crossing (the TDP), against the analytic x*(z*).
+    The model (the embedded chain pulled through the mudline by a soft spring,
+    :func:`pulled_embedded_chain`) and the analytic profile (re-derived from Neubecker &
+    Randolph's assumptions) are in validation/inverse_catenary.py, shared with the report
+    (validation/paper.py). The model's own T* and theta0 are checked (1%, 0.1 deg), then its
+    profile, x* measured from its own mudline crossing (the TDP), against the analytic
+    x*(z*).
 
     Elements: 20, as the paper, for theta0 = 10 and 30 deg (deviation <= 0.002). At
     theta0 = 1 deg the profile runs about 6 H nearly flat under the mudline and a small
     horizontal error per element accumulates: 20 elements give 0.020-0.023, converging with
     the mesh (40: 0.003-0.006, 80: 0.002-0.005); those two cases use 40 elements.
     """
-    depth, d = 10.0, 0.147
-    n_elements = 40 if theta_deg == 1 else 20
-    soil = Soil(su0=0.0, su_gradient=1450.0, nc=7.6, e_tangential=0.0, e_normal=2.5)
-    k_line = soil.e_normal * d * soil.nc * soil.su_gradient
-    tension = t_star * k_line * depth**2
-    theta0 = np.radians(theta_deg)
-    x_of, arc_of = inverse_catenary(t_star, theta0)
-    length, x_mud = depth * arc_of(1.0), depth * x_of(1.0)
-    model = pulled_embedded_chain(length, n_elements, x_mud, theta0, tension, soil, d)
-    fairlead = model.fairlead
-    # start Newton on the analytic curve (a weightless line has no catenary to start from)
-    arc = np.linspace(length, 0.0, n_elements + 1) / depth
-    z_start = np.array([brentq(lambda z: arc_of(z) - a, 0.0, 1.0) if 0 < a < arc[0] else
-                        float(a >= arc[0]) for a in arc])
-    start = np.column_stack([x_mud - depth * np.array([x_of(z) for z in z_start]),
-                             np.zeros(n_elements + 1), -300.0 - depth * z_start])
-    res = solve_static(model, initial=np.vstack([start, fairlead]))
-    chain = slice(0, n_elements + 1)
-    t_model = res.segment_tension[:n_elements].mean() / (k_line * depth**2)
-    pull = res.positions[n_elements + 1] - res.positions[n_elements]
-    assert t_model == pytest.approx(t_star, rel=0.01)
-    assert np.degrees(np.arctan2(pull[2], pull[0])) == pytest.approx(theta_deg, abs=0.1)
-    z_star = np.clip((-300.0 - res.positions[chain, 2]) / depth, 0.0, None)
-    x_star_model = (res.tdp_position[0] - res.positions[chain, 0]) / depth
-    x_star_exact = np.array([x_of(z) for z in z_star])
-    assert np.max(np.abs(x_star_model - x_star_exact)) <= 0.01
+    profile = embedded_profile(t_star, theta_deg, 40 if theta_deg == 1 else 20)
+    assert profile.t_star == pytest.approx(t_star, rel=0.01)
+    assert profile.theta_deg == pytest.approx(theta_deg, abs=0.1)
+    assert profile.deviation <= 0.01
 
 
 # ----------------------------------------------------------------------------- Table 3
@@ -113,12 +55,6 @@ def test_table3_fairlead_tension(case, x, fx, fz, total):
 
 
 # ----------------------------------------------------------------------------- Table 4
-TABLE4 = {  # fairlead Fx, Fz, total; TDP Fx, Fz, total [kN]
-    "A": (850.2, 1544.9, 1763.4, 852.1, 1034.4, 1340.2),
-    "B": (228.8, 598.2, 640.4, 228.8, 41.4, 232.5),
-    "C": (850.4, 1545.2, 1763.8, 850.4, 1033.3, 1338.2),
-    "D": (872.1, 1584.9, 1809.0, 872.1, 1028.1, 1348.2),
-}
 
 
 @pytest.mark.parametrize("letter", "ABCD")
