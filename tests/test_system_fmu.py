@@ -179,3 +179,54 @@ def test_osp_model_description(fmu):
     assert {"force_x", "moment_z", "x", "yaw"} <= set(names)
     ports = [child.tag.split("}")[1] for child in root.find(f"{{{OSP_NAMESPACE}}}VariableGroups")]
     assert {"LinearMechanicalQuasiPort", "AngularMechanicalQuasiPort"} <= set(ports)
+
+
+def _surge_inputs(times) -> np.ndarray:
+    """The paper's 6 m / 10 s surge (one-period ramp) as pose inputs at ``times``."""
+    from moorline.system.motions import harmonic
+
+    path = harmonic("x", 6.0, 10.0)
+    return np.array([path(float(t))[0] for t in times])
+
+
+def test_xiong_3line_surge_through_fmpy_and_libcosim(fmu):
+    """xiong2016-3line (embedded anchor chains) under 6 m / 10 s surge for 12 s through the
+    FMU, by fmpy and by libcosim (an override manipulator sets the pose before each step):
+    both equal the engine without the FMU (1e-9), past the first snap loads."""
+    times = np.round(np.arange(0.0, 12.0 + 1e-9, 0.1), 10)
+    inputs = _surge_inputs(times)
+    expected = reference("xiong2016-3line", times, inputs)[1:]
+    scale = np.max(np.abs(expected))
+    instance = FmuInstance(fmu, "xiong", inputs=inputs[0], channels=CHANNELS,
+                           config="xiong2016-3line")
+    np.testing.assert_allclose(instance.run(times, inputs), expected, rtol=1e-9,
+                               atol=1e-9 * scale)
+    instance.close()
+
+    require("libcosimpy")
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    log_output_level(CosimLogLevel.ERROR)
+    execution = CosimExecution.from_step_size(int(round(0.1 * 1e9)))
+    slave = execution.add_local_slave(CosimLocalSlave(fmu_path=str(fmu.path),
+                                                      instance_name="mooring"))
+    vr = {v.name.decode(): v.reference for v in execution.slave_variables(slave)}
+    assert execution.string_initial_value(slave, vr["config"], "xiong2016-3line")
+    manipulator = CosimManipulator.create_override()
+    execution.add_manipulator(manipulator)
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    outputs = [vr[name] for name in CHANNELS.output_names]
+    rows = []
+    for pose in inputs[:-1]:
+        manipulator.slave_real_values(slave, [vr[n] for n in CHANNELS.position_names],
+                                      [float(v) for v in pose])
+        assert execution.step(), execution.status()
+        rows.append(observer.last_real_values(slave, outputs))
+    np.testing.assert_allclose(rows, expected, rtol=1e-9, atol=1e-9 * scale)
+    peak = max(row[CHANNELS.output_names.index("line[1].fairlead_tension")] for row in rows)
+    assert peak > 3.0e6                                    # the inward strokes snap
