@@ -1,6 +1,6 @@
 """Mooring-system speed: real-time factor of ``oc4-semi`` (3 lines x 20 segments, the
 bundled MoorDyn deck ``oc4-semi-moordyn``) under a 6-DOF vessel motion, moorline's
-SystemSimulator against MoorDyn (python package ``moordyn``) on the same deck, in the same
+SystemSimulator (direct, and as MooringSystem.fmu through fmpy) against MoorDyn (python package ``moordyn``) on the same deck, in the same
 run, at the same coupling step. The best of ``REPEATS`` runs of each (a shared machine
 only ever makes a run slower).
 
@@ -60,6 +60,27 @@ def run_moorline(duration: float) -> tuple[float, float]:
     return time.perf_counter() - start, peak
 
 
+def run_fmu(fmu: Path, duration: float) -> float:
+    """Wall time [s] of one run of MooringSystem.fmu through fmpy (pose and rates set at
+    each communication point, the FMU's standard input timing)."""
+    from moorline.fmu.host import FmuFile, FmuInstance
+    from moorline.fmu.system import POSE, system_channels
+
+    file = FmuFile.open(fmu)
+    instance = FmuInstance(file, "bench", inputs=motion(0.0)[0], channels=system_channels(3),
+                           config="oc4-semi-moordyn")
+    rates = [file.vr[f"{name}_rate"] for name, _, _ in POSE]
+    steps = int(round(duration / COUPLING_DT))
+    start = time.perf_counter()
+    for k in range(steps):
+        pose, rate, _ = motion(k * COUPLING_DT)
+        instance.slave.setReal(rates, rate.tolist())
+        instance.step(k * COUPLING_DT, COUPLING_DT, pose)
+    wall = time.perf_counter() - start
+    instance.close()
+    return wall
+
+
 def run_moordyn(deck: Path, duration: float) -> tuple[float, float]:
     """Wall time [s] (initial conditions excluded) and the peak fairlead tension [N]."""
     import moordyn
@@ -95,6 +116,21 @@ def main() -> None:
     wall = min(w for w, _ in ours)
     print(f"  moorline SystemSimulator: real-time factor {args.duration / wall:8.1f}, "
           f"peak fairlead tension {ours[0][1] / 1e3:.1f} kN")
+    try:
+        import fmpy  # noqa: F401
+        import pythonfmu  # noqa: F401
+    except ImportError:
+        print("  MooringSystem.fmu: fmpy/pythonfmu not installed")
+    else:
+        import importlib.util
+        root = Path(__file__).resolve().parents[1]
+        spec = importlib.util.spec_from_file_location("build_fmu", root / "build_fmu.py")
+        builder = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(builder)
+        with tempfile.TemporaryDirectory() as tmp:
+            fmu = builder.build_system("oc4-semi-moordyn", tmp)
+            fmu_wall = min(run_fmu(fmu, args.duration) for _ in range(REPEATS))
+        print(f"  MooringSystem.fmu (fmpy):  real-time factor {args.duration / fmu_wall:8.1f}")
     try:
         import moordyn  # noqa: F401
     except ImportError:
