@@ -41,11 +41,13 @@ def test_offset_json(capsys):
     assert data["force"][0] == pytest.approx(-5e5, rel=1e-5)
 
 
+@pytest.mark.slow
 def test_simulate_json(capsys, tmp_path):
     csv = tmp_path / "run.csv"
     data = _json(capsys, ["system", "simulate", "oc4-semi", "--dof", "surge", "--amplitude",
                           "2", "--period", "10", "--periods", "1", "--dt", "0.5", "--csv",
-                          str(csv), "--json"])
+                          str(csv), "--plot", str(tmp_path / "run.png"), "--json"])
+    assert (tmp_path / "run.png").stat().st_size > 1000
     assert set(data["lines"]) >= {"line[1].fairlead_tension", "line[3].anchor_tension"}
     header = csv.read_text().splitlines()[0].split(",")
     assert header[:7] == ["time", "x", "y", "z", "roll", "pitch", "yaw"]

@@ -262,10 +262,10 @@ def main(argv: list[str] | None = None) -> int:
     for name, run in runs.items():
         period, decrement = run.stats(args.dof)
         print(f"{name:<11} period {period:8.3f} s   log decrement {decrement:.4f}")
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(8, 4))
+    from moorline.plots import _figure
+    fig = _figure()
+    fig.set_size_inches(8.0, 4.0)
+    ax = fig.subplots()
     scale = 1.0 if DOF_INDEX[args.dof] < 3 else 180 / math.pi
     for name, run in runs.items():
         ax.plot(run.time, run.pose[:, DOF_INDEX[args.dof]] * scale, label=name)
@@ -273,7 +273,6 @@ def main(argv: list[str] | None = None) -> int:
     ax.set_ylabel(f"{args.dof} [{'m' if scale == 1.0 else 'deg'}]")
     ax.set_title(f"OC4 semi + oc4-semi mooring: {args.dof} decay, step {args.step:g} s")
     ax.legend()
-    fig.tight_layout()
     fig.savefig(out / f"decay_{args.dof}.png", dpi=120)
     print(f"wrote {out / f'decay_{args.dof}.png'}")
     return 0

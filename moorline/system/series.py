@@ -99,13 +99,14 @@ def run_motion(sim, path, duration: float, dt: float) -> SystemSeries:
 
 
 def plot_series(series: SystemSeries, path, title: str) -> None:
-    """Force on the vessel and the fairlead tensions against time (matplotlib, lazily)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """Force on the vessel and the fairlead tensions against time (matplotlib, imported
+    here; an Agg figure of :func:`moorline.plots._figure`, pyplot untouched)."""
+    from ..plots import _figure
 
+    fig = _figure()
+    fig.set_size_inches(8.0, 6.0)
+    top, bottom = fig.subplots(2, 1, sharex=True)
     t = series.column("time")
-    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
     for axis in "xyz":
         top.plot(t, series.column(f"force_{axis}") / 1e3, label=f"F{axis}")
     top.set_ylabel("force on vessel [kN]")
@@ -117,6 +118,4 @@ def plot_series(series: SystemSeries, path, title: str) -> None:
     bottom.set_xlabel("time [s]")
     bottom.legend()
     top.set_title(title)
-    fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)
