@@ -14,8 +14,8 @@ Run: python benchmarks/bench_system.py [--duration S]
 from __future__ import annotations
 
 import argparse
-import math
 import shutil
+import sys
 import tempfile
 import time
 from importlib.resources import as_file, files
@@ -23,8 +23,11 @@ from pathlib import Path
 
 import numpy as np
 
-from moorline.system import load_system
-from moorline.system.simulator import SystemSimulator
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))    # validation/ sits at the repository root, outside the package
+
+from moorline.system import load_system  # noqa: E402
+from moorline.system.simulator import SystemSimulator  # noqa: E402
 
 REPEATS = 3
 COUPLING_DT = 0.1
@@ -85,10 +88,10 @@ def run_moordyn(deck: Path, duration: float) -> tuple[float, float]:
     """Wall time [s] (initial conditions excluded) and the peak fairlead tension [N]."""
     import moordyn
 
-    from moorline.crosscheck import _quiet_stdout
+    from validation.crosscheck import quiet_stdout
 
     steps = int(round(duration / COUPLING_DT))
-    with _quiet_stdout():
+    with quiet_stdout():
         system = moordyn.Create(str(deck))
         moordyn.SetVerbosity(system, moordyn.LEVEL_ERR)
         moordyn.Init(system, motion(0.0)[0].tolist(), [0.0] * 6)
@@ -123,8 +126,7 @@ def main() -> None:
         print("  MooringSystem.fmu: fmpy/pythonfmu not installed")
     else:
         import importlib.util
-        root = Path(__file__).resolve().parents[1]
-        spec = importlib.util.spec_from_file_location("build_fmu", root / "build_fmu.py")
+        spec = importlib.util.spec_from_file_location("build_fmu", ROOT / "build_fmu.py")
         builder = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(builder)
         with tempfile.TemporaryDirectory() as tmp:

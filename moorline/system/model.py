@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -85,7 +86,7 @@ class MooringSystem:
     def n_lines(self) -> int:
         return len(self.lines)
 
-    @property
+    @cached_property
     def line_names(self) -> tuple[str, ...]:
         """Each line's name, ``line<i>`` (from 1) where it has none or names repeat."""
         names = [line.name for line in self.lines]

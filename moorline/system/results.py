@@ -11,7 +11,7 @@ import numpy as np
 from ..mesh import Mesh
 from ..model import LineModel
 from ..results import LineResult
-from .kinematics import body_points, rotation
+from .kinematics import rotation
 
 
 @dataclass(frozen=True)
@@ -178,11 +178,15 @@ class SystemResult:
 def system_result(system, meshes, pose: np.ndarray, results: list[LineResult], *,
                   time: float = 0.0) -> SystemResult:
     """The vessel load of solved lines: ``F = sum f_i``, ``M = sum a_i x f_i`` with the arm
-    ``a_i = R b_i`` from the reference point at ``pose`` to fairlead i (global axes)."""
-    arms = body_points(pose, system.fairleads, system.euler_order) - pose[:3]
+    ``a_i`` from the reference point at ``pose`` to fairlead i (the line's last node, which
+    the pose placed there), global axes."""
+    pose = np.array(pose, dtype=float)
+    arms = np.array([r.positions[-1] for r in results]) - pose[:3]
     forces = np.array([r.fairlead_force for r in results])
+    a, f = arms.T, forces.T
+    moment = np.array([a[1] @ f[2] - a[2] @ f[1], a[2] @ f[0] - a[0] @ f[2],
+                       a[0] @ f[1] - a[1] @ f[0]])
     reports = tuple(line_report(name, line, mesh, result) for name, line, mesh, result
                     in zip(system.line_names, system.lines, meshes, results))
-    return SystemResult(pose=np.array(pose, dtype=float), force=forces.sum(axis=0),
-                        moment=np.cross(arms, forces).sum(axis=0), lines=reports,
+    return SystemResult(pose=pose, force=forces.sum(axis=0), moment=moment, lines=reports,
                         euler_order=system.euler_order, time=float(time))
