@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from scipy.integrate import trapezoid
 import pytest
 
 from optional_deps import require
@@ -89,3 +90,23 @@ def test_floater_fmu_state_restore(tmp_path):
     assert first[0][2] < 0.5                     # heave falls back toward equilibrium
     body.slave.freeFMUstate(state)
     body.close()
+
+
+def test_jonswap_components():
+    """The sampled JONSWAP sea has the spectrum's variance Hs^2 / 16 (IEC's normalisation C
+    is an approximation: within 2%), the force of a unit transfer table the wave's
+    amplitudes, and a floater config with [excitation.jonswap] loads them."""
+    omega = np.linspace(0.2, 3.0, 2000)
+    m0 = trapezoid(floater.jonswap_spectrum(omega, 6.0, 10.0), omega)
+    assert m0 == pytest.approx(6.0**2 / 16, rel=0.02)
+    unit = np.zeros((2, 13))
+    unit[:, 0] = [0.2, 3.0]
+    unit[:, 1] = 1.0                            # surge force 1 N per m of wave
+    rows = floater.jonswap_components(6.0, 10.0, unit, n=400)
+    assert np.sum(rows[:, 1] ** 2) / 2 == pytest.approx(m0, rel=0.01)
+    assert np.all(rows[:, 2:7] == 0.0)
+    data = floater.tomllib.loads((ROOT / "examples" / "floater" / "oc4.toml").read_text())
+    data["excitation"] = {"jonswap": {"hs": 6.0, "tp": 10.0, "transfer": unit.tolist()}}
+    model = floater.FloaterModel(data)
+    assert model.excitation.shape == (200, 13)
+    assert abs(model.wave_force(12.3)[0]) > 0.0 and model.wave_force(12.3)[2] == 0.0

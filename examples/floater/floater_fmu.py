@@ -15,7 +15,11 @@ Equations of motion about the reference point (global axes, small angles)::
   (what the mooring's vertical pull balances);
 - ``F_ext``: the inputs, force and moment about the reference point (the mooring's);
 - ``F_exc``: optional wave excitation, a table of components ``[omega, amplitude x 6,
-  phase x 6]`` (a regular wave is one row; a JONSWAP sea its sampled components).
+  phase x 6]`` (``[excitation] components``; a regular wave is one row), or a JONSWAP sea
+  (``[excitation.jonswap]``: ``hs``, ``tp``, optional ``gamma`` and ``seed``, ``n``
+  components, and the force transfer table ``transfer`` of rows ``[omega, |X| x 6 (per m
+  of wave amplitude), phase x 6]``), sampled into such components by
+  :func:`jonswap_components`.
 
 Each communication step integrates with classical RK4 in substeps of at most ``dt_max``,
 the input force linear between its values at the step's ends (the adapter's input path).
@@ -89,7 +93,14 @@ class FloaterModel:
         self.restoring = restoring
         self.preload = np.array([0.0, 0.0, rho * g * float(hydro["displaced_volume"])
                                  - total * g, 0.0, 0.0, 0.0])
-        rows = data.get("excitation", {}).get("components", [])
+        excitation = data.get("excitation", {})
+        rows = excitation.get("components", [])
+        if "jonswap" in excitation:
+            sea = excitation["jonswap"]
+            rows = jonswap_components(float(sea["hs"]), float(sea["tp"]),
+                                      np.asarray(sea["transfer"], float),
+                                      gamma=sea.get("gamma"), n=int(sea.get("n", 200)),
+                                      seed=int(sea.get("seed", 1)))
         self.excitation = np.asarray(rows, float).reshape(-1, 13)
         self.inverse_inertia = np.linalg.inv(self.mass + self.added_mass)
 
@@ -118,6 +129,48 @@ class FloaterModel:
         force = (self.preload + load + self.wave_force(t) - self.linear @ v
                  - self.quadratic @ (np.abs(v) * v) - self.restoring @ q)
         return self.inverse_inertia @ force
+
+
+def jonswap_gamma(hs: float, tp: float) -> float:
+    """The peak enhancement factor of IEC 61400-3 from Tp / sqrt(Hs)."""
+    ratio = tp / math.sqrt(hs)
+    if ratio <= 3.6:
+        return 5.0
+    if ratio >= 5.0:
+        return 1.0
+    return math.exp(5.75 - 1.15 * ratio)
+
+
+def jonswap_spectrum(omega, hs: float, tp: float, gamma: float | None = None) -> np.ndarray:
+    """JONSWAP wave spectrum S(omega) [m^2 s/rad] (IEC 61400-3, as OpenFAST):
+    ``S = 1/(2 pi) C 5/16 Hs^2 fp^4 / f^5 exp(-5/4 (fp/f)^4) gamma^alpha`` with
+    ``f = omega / 2 pi``, ``C = 1 - 0.287 ln gamma``, ``alpha = exp(-(f Tp - 1)^2 /
+    (2 sigma^2))``, sigma 0.07 below the peak and 0.09 above."""
+    gamma = jonswap_gamma(hs, tp) if gamma is None else float(gamma)
+    f = np.asarray(omega, float) / (2 * math.pi)
+    fp = 1.0 / tp
+    sigma = np.where(f <= fp, 0.07, 0.09)
+    alpha = np.exp(-0.5 * ((f * tp - 1.0) / sigma) ** 2)
+    return (1 / (2 * math.pi) * (1 - 0.287 * math.log(gamma)) * 5 / 16 * hs**2 * fp**4
+            / f**5 * np.exp(-1.25 * (fp / f) ** 4) * gamma**alpha)
+
+
+def jonswap_components(hs: float, tp: float, transfer: np.ndarray, *, gamma=None,
+                       n: int = 200, seed: int = 1) -> np.ndarray:
+    """Excitation components ``[omega, amplitude x 6, phase x 6]`` of a JONSWAP sea: ``n``
+    frequencies evenly over the transfer table's range, wave amplitudes
+    ``sqrt(2 S(omega) d omega)`` with random phases (``seed``), times the force transfer
+    ``|X|`` [N/m, N m/m] and plus its phase, both interpolated in the table."""
+    transfer = np.asarray(transfer, float).reshape(-1, 13)
+    lo, hi = transfer[0, 0], transfer[-1, 0]
+    d_omega = (hi - lo) / n
+    omega = lo + d_omega * (np.arange(n) + 0.5)
+    wave = np.sqrt(2 * jonswap_spectrum(omega, hs, tp, gamma) * d_omega)
+    phase = np.random.default_rng(seed).uniform(0.0, 2 * math.pi, n)
+    columns = [omega]
+    columns += [wave * np.interp(omega, transfer[:, 0], transfer[:, 1 + k]) for k in range(6)]
+    columns += [phase + np.interp(omega, transfer[:, 0], transfer[:, 7 + k]) for k in range(6)]
+    return np.column_stack(columns)
 
 
 class FloaterState:
