@@ -59,6 +59,16 @@ def category_of(module: str) -> str:
     return next((cat for prefix, cat in PREFIXES if module.startswith(prefix)), "unit")
 
 
+def pytest_sessionstart(session):
+    """Compile (or load) the numba kernels once, before any test: the tests that start a
+    process (CLI, FMU) then load them from the disk cache instead of each compiling them
+    under its own timeout (a cold compile takes a minute on a loaded 2-core machine)."""
+    from moorline.kernels import numba_available
+    if numba_available():
+        from moorline.kernels.cache import warm
+        warm()
+
+
 def pytest_collection_modifyitems(config, items):
     for item in items:
         if not any(item.get_closest_marker(name) for name in CATEGORY_MARKERS):

@@ -343,3 +343,14 @@ def test_time_and_fluid_kinematics_reach_the_loads(case):
     assert np.sum(early.by_effect["froude_krylov"][:, 1]) > 0
     assert LineSimulator(model, kinematics=RisingCurrent()).backend == "numpy"
     assert LineSimulator(model).backend == "numba"
+
+
+def test_each_kernel_is_compiled_once(case):
+    """Every kernel has one signature after the runs above (models with and without a
+    current, soil, damping; states restored): an array typed differently (read-only, as an
+    immutable model's, or not contiguous) would compile the kernels again, for a minute."""
+    from moorline.kernels import loads, statics, step
+    run(side_current(case("A")), "numba", 0.3)
+    for kernel in (loads.static_loads, loads.dynamic_loads, statics.solve_static,
+                   step.newton_step):
+        assert len(kernel.signatures) == 1, kernel

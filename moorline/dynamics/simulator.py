@@ -203,12 +203,14 @@ class LineSimulator:
         ConvergenceError  if a step fails (see the class).
         """
         state = self.state
-        self.model.check_fairlead(path(time)[0], "fairlead")
+        end = path(time)
+        self.model.check_fairlead(end[0], "fairlead")
+        at = functools.partial(_memo, path, time, end)     # the end point evaluated once
         start, span = state.time, time - state.time
         n = max(1, math.ceil(span / self.dt_max * (1 - 1e-12)))
         for k in range(1, n + 1):
             t_next = start + span * k / n if k < n else time
-            state, outcome = self._step_with_retries(state, t_next, path)
+            state, outcome = self._step_with_retries(state, t_next, at)
         self._state = state
         self._fairlead_velocity = state.velocities[-1].copy()
         self._result = self._result_of(state, outcome.tension, outcome.node_force,
@@ -273,3 +275,8 @@ class LineSimulator:
         node_force = forces.total - np.einsum("nij,nj->ni", forces.mass, state.accelerations)
         return self._result_of(state, forces.tension, node_force, forces.embedment.fraction,
                                0, 0.0)
+
+
+def _memo(path, time: float, end, t: float):
+    """``path(t)``, with its value at ``time`` known (``end``)."""
+    return end if t == time else path(t)

@@ -15,7 +15,7 @@ from ..forces.soil import Embedment
 from ..mesh import Mesh
 from ..model import LineModel
 from . import resolve_backend
-from .line import KernelLine
+from .line import KernelLine, kernel_array
 
 #: Names of the rows of the kernels' ``effect`` array.
 EFFECTS = ("tension", "weight", "drag", "soil", "seabed")
@@ -58,7 +58,7 @@ class CompiledLineForces(LineForces):
         n = self.mesh.n_nodes
         jac = BlockTridiagonal.zeros(n)
         soil = np.empty((n - 1, 3))
-        y = np.ascontiguousarray(positions, dtype=float)
+        y = kernel_array(positions)
         static_loads(y, ln.seg, ln.node, ln.par, ln.cz, ln.cvel, b["delta"], b["length"],
                      b["tau"], b["fraction"], b["strength"], b["dstrength"], b["tension"],
                      b["effect"], b["force"], jac.diag, jac.upper, jac.lower, soil)
@@ -82,12 +82,9 @@ class CompiledLineForces(LineForces):
         mass = np.empty((n, 3, 3))
         soil = np.empty((n - 1, 3))
         zero = np.zeros((n - 1, 3))
-        committed = zero if soil_committed is None else np.ascontiguousarray(soil_committed,
-                                                                             dtype=float)
-        moved = zero if soil_displacement is None else np.ascontiguousarray(soil_displacement,
-                                                                            dtype=float)
-        dynamic_loads(np.ascontiguousarray(positions, dtype=float),
-                      np.ascontiguousarray(velocities, dtype=float), committed, moved,
+        committed = zero if soil_committed is None else kernel_array(soil_committed)
+        moved = zero if soil_displacement is None else kernel_array(soil_displacement)
+        dynamic_loads(kernel_array(positions), kernel_array(velocities), committed, moved,
                       ln.seg, ln.node, ln.par, ln.cz, ln.cvel, b["delta"], b["length"],
                       b["tau"], b["fraction"], b["strength"], b["dstrength"], b["tension"],
                       b["effect"], b["force"], dfdy.diag, dfdy.upper, dfdy.lower, dfdv.diag,
@@ -117,14 +114,14 @@ def compiled_solver(jacobian: BlockTridiagonal):
     from .lu import factor, solve
     m = len(jacobian.diag) - 2
     lu, piv, w = np.empty((m, 3, 3)), np.empty((m, 3), dtype=np.int64), np.empty((m, 3, 3))
-    lower = np.ascontiguousarray(jacobian.lower, dtype=float)
-    if not factor(np.ascontiguousarray(jacobian.diag, dtype=float),
-                  np.ascontiguousarray(jacobian.upper, dtype=float), lower, lu, piv, w):
+    lower = kernel_array(jacobian.lower)
+    if not factor(kernel_array(jacobian.diag), kernel_array(jacobian.upper), lower, lu, piv,
+                  w):
         raise np.linalg.LinAlgError("singular Jacobian (a zero pivot in the block LU)")
 
     def apply(rhs: np.ndarray) -> np.ndarray:
         x = np.empty((m, 3))
-        solve(lower, lu, piv, w, np.ascontiguousarray(rhs, dtype=float).reshape(m, 3), x)
+        solve(lower, lu, piv, w, kernel_array(rhs).reshape(m, 3), x)
         return x
 
     return apply

@@ -7,7 +7,7 @@ import numpy as np
 from ..dynamics.schemes import Scheme
 from ..dynamics.state import SimulatorState
 from ..dynamics.step import StepOutcome, StepSettings
-from .line import KernelLine
+from .line import KernelLine, kernel_array
 
 
 class CompiledStepper:
@@ -43,7 +43,8 @@ class CompiledStepper:
         motion[0], motion[1], motion[2] = fairlead
         coefficients, packed = self._pack(scheme, settings)
         status, iterations, residual, evaluations, factorisations = kernel(
-            state.positions, state.velocities, state.accelerations, state.soil,
+            kernel_array(state.positions), kernel_array(state.velocities),
+            kernel_array(state.accelerations), kernel_array(state.soil),
             t1 - state.time, motion, coefficients, packed, line.seg, line.node, line.par,
             line.cz, line.cvel, y1, v1, a1, soil1, node_force, tension, fraction)
         if status != CONVERGED:

@@ -10,6 +10,14 @@ from ..model import LineModel
 from . import layout as K
 
 
+def kernel_array(a) -> np.ndarray:
+    """``a`` as the kernels take arrays: C-contiguous float64 and writeable (numba types a
+    read-only array, as an immutable model's, apart, and would compile the kernels again
+    for it); copied only where needed."""
+    a = np.ascontiguousarray(a, dtype=float)
+    return a if a.flags.writeable else a.copy()
+
+
 @dataclass(frozen=True)
 class KernelLine:
     """The mesh, environment, soil and seabed of one line as contiguous float arrays.
@@ -31,12 +39,12 @@ class KernelLine:
 
     @classmethod
     def of(cls, model: LineModel, mesh: Mesh) -> "KernelLine":
-        seg = np.ascontiguousarray(np.column_stack([
+        seg = kernel_array(np.column_stack([
             mesh.length, mesh.axial_stiffness, mesh.diameter, mesh.cdn, mesh.cdt, mesh.can,
-            mesh.cat, mesh.axial_damping]), dtype=float)
-        node = np.ascontiguousarray(np.column_stack([
+            mesh.cat, mesh.axial_damping]))
+        node = kernel_array(np.column_stack([
             mesh.lumped(mesh.weight * mesh.length), mesh.lumped(mesh.diameter * mesh.length),
-            mesh.lumped(mesh.dry_mass * mesh.length)]), dtype=float)
+            mesh.lumped(mesh.dry_mass * mesh.length)]))
         env, soil, bed = model.environment, model.soil, model.seabed
         par = np.zeros(K.N_PAR)
         par[K.RHO] = env.water_density
@@ -53,8 +61,8 @@ class KernelLine:
             par[K.NC_DYNAMIC] = soil.dynamic_bearing_factor
         if env.current is not None:
             par[K.HAS_CURRENT] = 1.0
-            cz = np.ascontiguousarray(env.current.z, dtype=float)
-            cvel = np.ascontiguousarray(env.current.velocity, dtype=float)
+            cz = kernel_array(env.current.z)
+            cvel = kernel_array(env.current.velocity)
         else:
             cz, cvel = np.zeros(1), np.zeros((1, 3))
         return cls(seg, node, par, cz, cvel)

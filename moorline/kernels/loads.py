@@ -23,7 +23,7 @@ from .layout import (AREA, BED_C, BED_K, CAN, CAT, CDN, CDT, DAMP, DAMPED, DIAM,
                      SU0, SU_K, WEIGHT, L)
 
 
-@inlined
+@kernel
 def dot3(a0, a1, a2, b0, b1, b2):
     """``a . b`` summed as numpy's einsum sums three terms, ``(a0 b0 + a2 b2) + a1 b1``
     (so that the kernels reproduce the reference bit for bit)."""
@@ -143,7 +143,7 @@ def _current(cz, cvel, z, out):
         out[c] = np.interp(z, cz, cvel[:, c])
 
 
-@inlined
+@kernel
 def _seabed(y, v, node, par, damped, effect, jy_d, jv_d):
     """Penalty contact with a rigid mudline (:func:`moorline.forces.seabed.seabed_load`),
     with its damping (fading in over SEABED_ONSET) when ``damped``, ``v`` the velocities."""

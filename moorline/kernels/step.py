@@ -13,7 +13,7 @@ import numpy as np
 
 from ..dynamics.step import STATE_PASSES
 from ..newton import MIN_DAMPING, REVERSAL_COSINE
-from .jit import inlined, kernel
+from .jit import kernel
 from .layout import EA, HAS_SOIL, HEAVIEST, L
 from .loads import add_spring, dot3, dynamic_loads
 from .lu import factor, solve
@@ -24,7 +24,7 @@ CONVERGED, NOT_CONVERGED = 0, 1
 TOL, MAX_IT, MAX_STEP, DAMPED_AFTER = range(4)
 
 
-@inlined
+@kernel
 def _force_scale(tension, heaviest):
     big = tension[0]
     for j in range(1, len(tension)):
@@ -33,7 +33,7 @@ def _force_scale(tension, heaviest):
     return max(big, heaviest, 1.0)
 
 
-@inlined
+@kernel
 def _largest(res):
     big = 0.0
     for i in range(res.shape[0]):
@@ -46,7 +46,7 @@ def _largest(res):
     return big
 
 
-@inlined
+@kernel
 def _norm(x):
     s = 0.0
     for i in range(x.shape[0]):
@@ -347,7 +347,7 @@ def _evaluate(y1, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f, gamm
                                            a_g[r, 0], a_g[r, 1], a_g[r, 2])
 
 
-@inlined
+@kernel
 def _floor(diag, out):
     """``diag`` with the small diagonal floor of :func:`moorline.newton.factorised`."""
     big = 0.0
@@ -365,7 +365,7 @@ def _floor(diag, out):
                 out[i, p, p] -= floor
 
 
-@inlined
+@kernel
 def _model_change(seg, length, tau, tension, assumed, change, c_d, c_u, c_l, k):
     """Nodal force and dF/dy change of the segments modelled in the state ``assumed``
     instead of their own (:func:`moorline.forces.tension.tension_model_change`)."""
