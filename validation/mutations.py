@@ -5,18 +5,19 @@ makes one piece of the physics wrong in a way a real bug could, applied consiste
 the force and its Jacobian, so that the solvers still converge and only a comparison with
 an independent reference can tell. For each mutation this script copies the repository (the
 files git tracks or would track) to a temporary folder, applies the edit there, runs the
-fast loop (``pytest -m "not slow"``) and, if no reference test failed, the slow tests, and
-prints one line: the reference tests (marked ``validation``: the paper, an analytic solution,
-a hand computation, a peer tool) that failed, and how many other tests failed beside them.
-A mutation counts as caught only when a reference test fails. The last line is
-``caught K/N``.
+fast loop (``pytest -m "not slow"``) and, if no reference test failed, the slow reference
+tests (``-m "slow and validation"``), and prints one line: the reference tests (marked
+``validation``: the paper, an analytic solution, a hand computation, a peer tool) that
+failed, and how many other tests failed beside them. A mutation counts as caught only when
+a reference test fails. The last line is ``caught K/N``. The copy runs on the numpy
+reference backend (:data:`HARNESS`).
 
 A mutation whose target text is no longer in its file is an error, not a skip: the source
 moved, and the mutation must be rewritten to follow it.
 
 Usage::
 
-    python validation/mutations.py              # every mutation (about 3-6 minutes)
+    python validation/mutations.py              # every mutation (10-15 minutes here)
     python validation/mutations.py --list
     python validation/mutations.py --only soil-friction-sign added-mass-removed
 
@@ -242,7 +243,7 @@ def check(mutation: Mutation, *, fast_only: bool = False, timeout: float = 900.0
         (copy / "validation" / "_mutation_plugin.py").write_text(PLUGIN)
         apply(HARNESS + mutation.edits, copy)
         failed: dict = {}
-        for marker in ("not slow", "slow"):
+        for marker in ("not slow", "slow and validation"):
             failed.update(run_tests(copy, marker, timeout)["failed"])
             if any(failed.values()) or fast_only:
                 break
