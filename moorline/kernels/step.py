@@ -2,8 +2,8 @@
 :func:`moorline.dynamics.step.newton_step` (the same iteration, decisions and work counts):
 plain corrections solved as an active set of taut and slack segments, a correction that
 undoes the last halved, damped corrections after ``damped_after`` iterations, and the
-loads at the step's end. One call solves one step; :func:`advance` solves the internal
-steps of one call of ``LineSimulator.advance`` until one fails.
+loads at the step's end, all in one compiled call per step (the simulator's retries with
+substeps call it again).
 """
 from __future__ import annotations
 
@@ -26,6 +26,7 @@ TOL, MAX_IT, MAX_STEP, DAMPED_AFTER = range(4)
 
 @kernel
 def _force_scale(tension, heaviest):
+    """:func:`moorline.newton.force_scale` [N]."""
     big = tension[0]
     for j in range(1, len(tension)):
         if tension[j] > big:
@@ -35,6 +36,7 @@ def _force_scale(tension, heaviest):
 
 @kernel
 def _largest(res):
+    """:func:`moorline.newton.largest_residual` (nan if any entry is)."""
     big = 0.0
     for i in range(res.shape[0]):
         for p in range(3):
@@ -48,6 +50,7 @@ def _largest(res):
 
 @kernel
 def _norm(x):
+    """Euclidean norm of an (m, 3) array."""
     s = 0.0
     for i in range(x.shape[0]):
         for p in range(3):
