@@ -302,3 +302,46 @@ def test_tension_is_elastic_and_tension_only():
     nodal[:-1] += pull
     nodal[1:] -= pull
     np.testing.assert_allclose(load.force, nodal, rtol=1e-9, atol=1e-6)
+
+
+def test_tdp_of_a_line_touching_down_twice_static_and_moving():
+    """A buoyant rope that leaves the seabed at its padeye, a 20 m clump chain resting on the
+    seabed 40-60 m along the line, and buoyant rope again up to the fairlead: the line crosses
+    the mudline upward twice, at the padeye and where the rope lifts the clump's end off. The
+    TDP is the second (nearest the fairlead): on the clump, never at the padeye, in the static
+    solution and at every step of a surge.
+
+    The line is settled by 20 s of dynamics from a rough shape (Newton's static solve does not
+    start from the catenary guess with a buoyant section), then solved statically from there.
+    """
+    rope = dict(diameter=0.2, axial_stiffness=2e7, wet_mass=-8.0, segment_length=5.0, cdn=2.0)
+    sections = [Section(length=40.0, **rope),
+                Section(length=20.0, diameter=0.2, axial_stiffness=1e9, wet_mass=400.0,
+                        segment_length=2.0, cdn=2.0),
+                Section(length=120.0, **rope)]
+    fairlead = np.array([150.0, 0.0, -20.0])
+    model = LineModel(sections, anchor=[0, 0, -100.0], fairlead=fairlead,
+                      environment=Environment(water_depth=100.0))
+    sim = LineSimulator(model, dt_max=0.1)
+    arc = np.concatenate([[0.0], np.cumsum(sim.mesh.length)])
+    clump = [int(np.flatnonzero(np.isclose(arc, a))[0]) for a in (40.0, 60.0)]
+    corners = np.array([[0, -100], [20, -92], [32, -100.01], [52, -100.01], [150, -20]])
+    along = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(corners, axis=0), axis=1))])
+    s = arc / arc[-1] * along[-1]                     # the rough shape, 1.4% stretched
+    rough = np.column_stack([np.interp(s, along, corners[:, 0]), 0 * s,
+                             np.interp(s, along, corners[:, 1])])
+    still = np.zeros_like(rough)
+    sim.set_state(SimulatorState(0.0, rough, still, still.copy(), np.zeros((len(arc) - 1, 3))))
+    for k in range(1, 201):
+        res = sim.advance(0.1 * k, fairlead)
+
+    def check(res):
+        y = res.positions
+        assert y[1, 2] > -100.0 and y[clump[0] + 1, 2] <= -100.0   # leaves, lands on the clump
+        assert y[clump[0], 0] < res.tdp_position[0] <= y[clump[1], 0]
+
+    static = solve_static(model, initial=res.positions)
+    check(static)
+    for k in range(1, 31):                              # 3 s of a 2 m / 10 s surge
+        t = 20.0 + 0.1 * k
+        check(sim.advance(t, fairlead + [2.0 * np.sin(2 * np.pi * (t - 20.0) / 10.0), 0, 0]))
