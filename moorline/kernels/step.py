@@ -119,7 +119,6 @@ def newton_step(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
     pred = np.empty((n, 3))
     y_it = np.empty((n, 3))
     y_base = np.empty((n, 3))
-    full = np.empty((n, 3))
     assumed = np.empty(n_seg, dtype=np.bool_)
     after = np.empty(n_seg, dtype=np.bool_)
     k = np.empty((3, 3))
