@@ -162,6 +162,10 @@ class SolverOptions:
     tolerance : float  relative Newton tolerance.
     max_iterations : int  Newton iterations per step before a retry.
     max_halvings : int  retries of a failed step, each with half the step.
+    adaptive : bool  internal steps chosen by error control (:mod:`moorline.dynamics.control`).
+    rtol : float  its relative tolerance.
+    atol : float  [N]  its absolute tolerance on the segment tension error.
+    dt_min : float  [s]  its shortest step.
     """
 
     dt_max: float | None = None
@@ -170,6 +174,10 @@ class SolverOptions:
     tolerance: float | None = None
     max_iterations: int | None = None
     max_halvings: int | None = None
+    adaptive: bool | None = None
+    rtol: float | None = None
+    atol: float | None = None
+    dt_min: float | None = None
 
     def __post_init__(self):
         for f in fields(self):
@@ -179,6 +187,9 @@ class SolverOptions:
             if f.name == "scheme":
                 if not isinstance(value, str):
                     raise ConfigError("solver.scheme", value, "must be a scheme name")
+            elif f.name == "adaptive":
+                if not isinstance(value, bool):
+                    raise ConfigError("solver.adaptive", value, "must be true or false")
             elif isinstance(value, bool) or not isinstance(value, (int, float)) \
                     or not math.isfinite(value):
                 raise ConfigError(f"solver.{f.name}", value, "must be a finite number")

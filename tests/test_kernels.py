@@ -204,6 +204,8 @@ RUN_DECKS = {
     "D": (lambda case: case("D"), Surge(6.0, 10.0), 40.0, {}),
     "catenary": (lambda case: read_moordyn(DATA / "catenary-3chain.dat"), Surge(4.0, 14.0),
                  42.0, {}),
+    "catenary-adaptive": (lambda case: read_moordyn(DATA / "catenary-3chain.dat"),
+                          Surge(4.0, 14.0), 42.0, {"adaptive": True}),
 }
 
 

@@ -1,8 +1,10 @@
 """The stepping API a co-simulation master drives (Section 3.2, Xiong et al. 2016).
 
 A :class:`LineSimulator` starts from the static equilibrium and advances the line from t to
-t + dt given the fairlead position at t + dt, with internal steps no longer than ``dt_max``;
-each internal step is solved by Newton-Raphson on the block-banded system (Eq. 28-29).
+t + dt given the fairlead position at t + dt, with internal steps no longer than ``dt_max``,
+chosen by local error control (:mod:`moorline.dynamics.control`) or, with
+``adaptive=False``, equal; each internal step is solved by Newton-Raphson on the
+block-banded system (Eq. 28-29).
 """
 from __future__ import annotations
 
@@ -21,6 +23,7 @@ from ..model import LineModel
 from ..newton import MAX_STEP, TOLERANCE
 from ..results import LineResult, line_result
 from ..statics import solve_static
+from .control import DEFAULT_ATOL, DEFAULT_DT_MIN, DEFAULT_RTOL, StepControl
 from .paths import FairleadPath
 from .schemes import Scheme, make_scheme
 from .state import SimulatorState
@@ -51,13 +54,33 @@ class SolverStats:
     evaluations : force evaluations (one per Newton iteration and one more per step tried,
         and with ``alpha_f`` > 0 one to report the loads at the end of the step).
     factorisations : banded LU factorisations of the Newton matrix.
-    retried_steps : steps that failed and were retried with substeps.
+    retried_steps : steps whose Newton iteration failed and were retried with substeps.
+    rejected_steps : steps that converged but failed the error control and were tried
+        again shorter (their work is in ``evaluations`` and ``factorisations``).
+    smallest_step : [s]  the shortest accepted step (0 before the first).
     """
 
     steps: int = 0
     evaluations: int = 0
     factorisations: int = 0
     retried_steps: int = 0
+    rejected_steps: int = 0
+    smallest_step: float = 0.0
+
+    def took(self, dt: float, pieces: int = 1) -> None:
+        """Count ``pieces`` accepted steps of ``dt`` [s]."""
+        self.steps += pieces
+        if self.smallest_step == 0.0 or dt < self.smallest_step:
+            self.smallest_step = dt
+
+    def __add__(self, other: "SolverStats") -> "SolverStats":
+        """The work of two simulators together (the smallest step of both)."""
+        small = [s for s in (self.smallest_step, other.smallest_step) if s > 0.0]
+        return SolverStats(self.steps + other.steps, self.evaluations + other.evaluations,
+                           self.factorisations + other.factorisations,
+                           self.retried_steps + other.retried_steps,
+                           self.rejected_steps + other.rejected_steps,
+                           min(small) if small else 0.0)
 
 
 class LineSimulator:
@@ -67,6 +90,11 @@ class LineSimulator:
     ----------
     model : LineModel
     dt_max : float  [s]  longest internal time step.
+    adaptive : bool  choose every internal step by local error control (default False:
+        equal steps of at most ``dt_max`` per call).
+    rtol : float  relative tolerance of the error control (:class:`~.control.StepControl`).
+    atol : float  [N]  its absolute tolerance on the segment tension error.
+    dt_min : float  [s]  the shortest step it takes.
     scheme : str  "generalized-alpha" (default) or "newmark" (average acceleration, the
         paper's Eq. 27, no numerical damping).
     rho_inf : float  spectral radius at infinite frequency for "generalized-alpha"
@@ -99,6 +127,8 @@ class LineSimulator:
     """
 
     def __init__(self, model: LineModel, *, dt_max: float = DEFAULT_DT_MAX,
+                 adaptive: bool = False, rtol: float = DEFAULT_RTOL,
+                 atol: float = DEFAULT_ATOL, dt_min: float = DEFAULT_DT_MIN,
                  scheme: str = DEFAULT_SCHEME, rho_inf: float = DEFAULT_RHO_INF,
                  tolerance: float = TOLERANCE, max_iterations: int = 25,
                  max_halvings: int = 6, mesh: Mesh | None = None, backend: str = "auto",
@@ -110,6 +140,10 @@ class LineSimulator:
         self.model = model
         self.mesh = discretise(model) if mesh is None else mesh
         self.dt_max = float(dt_max)
+        if not isinstance(adaptive, (bool, np.bool_)):
+            raise ConfigError("adaptive", adaptive, "must be true or false")
+        self.adaptive = bool(adaptive)
+        self.control = StepControl(rtol=rtol, atol=atol, dt_min=min(dt_min, self.dt_max))
         self.scheme: Scheme = make_scheme(scheme, rho_inf)
         self.tolerance = float(tolerance)
         self.max_iterations = int(max_iterations)
@@ -206,11 +240,15 @@ class LineSimulator:
         end = path(time)
         self.model.check_fairlead(end[0], "fairlead")
         at = functools.partial(_memo, path, time, end)     # the end point evaluated once
-        start, span = state.time, time - state.time
-        n = max(1, math.ceil(span / self.dt_max * (1 - 1e-12)))
-        for k in range(1, n + 1):
-            t_next = start + span * k / n if k < n else time
-            state, outcome = self._step_with_retries(state, t_next, at)
+        if self.adaptive:
+            state, outcome = self._controlled_steps(state, time, at)
+        else:
+            start, span = state.time, time - state.time
+            n = max(1, math.ceil(span / self.dt_max * (1 - 1e-12)))
+            for k in range(1, n + 1):
+                t_next = start + span * k / n if k < n else time
+                state, outcome, pieces = self._step_with_retries(state, t_next, at)
+                self.stats.took(span / n / pieces, pieces)
         self._state = state
         self._fairlead_velocity = state.velocities[-1].copy()
         self._result = self._result_of(state, outcome.tension, outcome.node_force,
@@ -223,8 +261,38 @@ class LineSimulator:
         if self._state is None:
             raise RuntimeError("call initialise() first")
 
+    def _controlled_steps(self, state: SimulatorState, time: float, path):
+        """Steps to ``time`` chosen by the error control: each tried at the proposed length
+        (the remaining span cut in equal pieces no longer than it), accepted when its
+        scaled error is at most 1 (or it is ``dt_min`` long), else tried again shorter.
+        The proposal and the last error carry over in the state."""
+        control = self.control
+        proposal = state.step if state.step > 0.0 else self.dt_max
+        while True:
+            proposal = min(proposal, self.dt_max)
+            remaining = time - state.time
+            pieces = max(1, math.ceil(remaining / proposal * (1 - 1e-12)))
+            t_next = time if pieces == 1 else state.time + remaining / pieces
+            dt = t_next - state.time
+            trial, outcome, substeps = self._step_with_retries(state, t_next, path)
+            error = control.error(self.scheme, self.mesh, state, trial, outcome.tension)
+            if error > 1.0 and dt > control.dt_min * (1 + 1e-9):
+                self.stats.rejected_steps += 1
+                proposal = max(control.retry_step(dt, error), control.dt_min)
+                continue
+            self.stats.took(dt / substeps, substeps)
+            following = control.next_step(dt, error, state.error)
+            if pieces == 1 and dt < proposal:      # cut short by the end of the call
+                following = max(following, proposal) if following >= dt else following
+            state = replace(trial, step=max(min(following, self.dt_max), control.dt_min),
+                            error=max(error, 1e-4))
+            if pieces == 1:
+                return state, outcome
+            proposal = state.step
+
     def _step_with_retries(self, state: SimulatorState, t_next: float, path):
-        """One step; on failure retried as 2, 4, ... substeps up to ``max_halvings`` times."""
+        """One step; on failure retried as 2, 4, ... substeps up to ``max_halvings`` times.
+        The new state, the last substep's outcome and the number of substeps."""
         error = None
         for halving in range(self.max_halvings + 1):
             pieces = 2 ** halving
@@ -234,7 +302,7 @@ class LineSimulator:
                     t_k = state.time + (t_next - state.time) * k / pieces if k < pieces else t_next
                     trial, outcome = self._newton_step(trial, t_k, path,
                                                        DAMPED_AFTER if halving else None)
-                return trial, outcome
+                return replace(trial, step=state.step, error=state.error), outcome, pieces
             except ConvergenceError as exc:
                 error = exc
                 if halving == 0:
@@ -257,7 +325,6 @@ class LineSimulator:
         if not out.converged:
             raise ConvergenceError(f"Newton did not converge at t = {t1:.6g} s",
                                    iterations=out.iterations, residual=out.residual, time=t1)
-        self.stats.steps += 1
         return out.state, out
 
     def _result_of(self, state: SimulatorState, tension: np.ndarray, node_force: np.ndarray,

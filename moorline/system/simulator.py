@@ -126,8 +126,7 @@ class SystemSimulator:
         """The work of all lines since :meth:`initialise`, summed."""
         total = SolverStats()
         for sim in self.lines:
-            for name in vars(total):
-                setattr(total, name, getattr(total, name) + getattr(sim.stats, name))
+            total = total + sim.stats
         return total
 
     def get_state(self) -> SystemState:

@@ -1,0 +1,107 @@
+"""Error control of the internal time step: a local truncation error estimate of one
+generalised-alpha / Newmark step and a PI controller that picks the next step from it.
+
+The estimate is Zienkiewicz & Xie's (1991) for the Newmark family: Taylor-expanding the
+position update ``y1 = y0 + dt v0 + dt^2 ((1/2 - beta) a0 + beta a1)`` against the exact
+motion gives the local error of the node positions (the difference between the scheme's
+solution and the second-order predictor ``y0 + dt v0 + dt^2 a0 / 2``, up to the factor)
+
+    e_y = (beta - 1/6) dt^2 (a1 - a0)                       [m]
+
+What a mooring designer checks is the tension, and through a snap a node position error of
+a tenth of a millimetre is tens of kilonewtons in a stiff chain while a metre of rigid
+drift is nothing. So the position error is measured where it matters: as the error of every
+segment's stretch along its tangent, ``(e_y[j+1] - e_y[j]) . tau_j``, in the tension it
+makes (EA_j / L_j times it, [N]). The step's scaled error is the root mean square of these
+over the segments against ``rtol * T_scale + atol``, ``T_scale`` the largest tension at the
+step's end (at least the heaviest segment's weight, as the Newton tolerance,
+:func:`moorline.newton.force_scale`); <= 1 accepts the step.
+
+Why not the largest segment's error, and why no velocity term (both measured on the paper's
+Case A at 6 m / 10 s, rtol 1e-2): the largest is set by a few seabed nodes whose
+accelerations jump at contact, and takes 18 000 steps instead of 8 000 for the same
+fairlead extremes; the velocity estimate ``(gamma - 1/2) dt (a1 - a0)`` is first order
+with generalised-alpha's gamma (1.5 at rho_inf = 0) although the scheme is second order,
+and doubled the steps again for no change in the extremes.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ConfigError
+from ..mesh import Mesh
+from ..newton import force_scale
+from .schemes import Scheme
+
+#: Default relative tolerance of the step error (see the module). Chosen by measurement:
+#: the fairlead tension extremes of the paper's Case A (6 m / 10 s), the catenary deck of
+#: tests/data and a shallow slack chain stay within 1 % (max) and 3 % (min) of the dt -> 0
+#: reference (tests/test_adaptive.py).
+DEFAULT_RTOL = 1e-2
+#: Default absolute tolerance of the tension error [N].
+DEFAULT_ATOL = 1e3
+#: Default shortest internal step [s] (a step this short is accepted whatever its error).
+DEFAULT_DT_MIN = 1e-4
+
+
+@dataclass(frozen=True)
+class StepControl:
+    """The tolerances and the controller of the adaptive internal step.
+
+    Attributes
+    ----------
+    rtol : relative tolerance of the step's error.
+    atol : [N]  absolute tolerance of the segment tension error.
+    dt_min : [s]  shortest step; a step this short is accepted whatever its error.
+    safety : factor on the step the error asks for.
+    grow, shrink : largest and smallest factor from one step to the next.
+    k_i, k_p : PI controller exponents (Gustafsson 1991, for the dt^3 local error:
+        0.3 / 3 and 0.4 / 3).
+    """
+
+    rtol: float = DEFAULT_RTOL
+    atol: float = DEFAULT_ATOL
+    dt_min: float = DEFAULT_DT_MIN
+    safety: float = 0.9
+    grow: float = 4.0
+    shrink: float = 0.2
+    k_i: float = 0.1
+    k_p: float = 0.4 / 3.0
+
+    def __post_init__(self):
+        for name in ("rtol", "atol", "dt_min"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ConfigError(name, value, "must be a positive number")
+
+    def error(self, scheme: Scheme, mesh: Mesh, start, end, tension: np.ndarray) -> float:
+        """The scaled error of one step (<= 1: accept it); see the module.
+
+        Parameters
+        ----------
+        scheme : Scheme  the integration scheme (its beta).
+        mesh : Mesh  the line's segments (EA / L).
+        start, end : SimulatorState  at the step's start and end.
+        tension : ndarray (n_seg,)  [N]  the segment tensions at the step's end.
+        """
+        dt = end.time - start.time
+        e_y = abs(scheme.beta - 1.0 / 6.0) * dt * dt * (end.accelerations - start.accelerations)
+        delta = end.positions[1:] - end.positions[:-1]
+        length = np.sqrt(np.einsum("ij,ij->i", delta, delta))
+        stretch = np.einsum("ij,ij->i", e_y[1:] - e_y[:-1], delta) / np.maximum(length, 1e-300)
+        e_t = math.sqrt(float(np.mean((mesh.axial_stiffness / mesh.length * stretch) ** 2)))
+        return e_t / (self.rtol * force_scale(mesh, tension) + self.atol)
+
+    def next_step(self, dt: float, error: float, previous: float) -> float:
+        """The step [s] after an accepted one of ``dt`` with scaled error ``error``,
+        ``previous`` the error of the accepted step before it (PI control)."""
+        error = max(error, 1e-10)
+        factor = self.safety * error ** -(self.k_i + self.k_p) * max(previous, 1e-10) ** self.k_p
+        return dt * min(self.grow, max(self.shrink, factor))
+
+    def retry_step(self, dt: float, error: float) -> float:
+        """The step [s] to retry a rejected one of ``dt`` with scaled error ``error`` > 1."""
+        return dt * max(self.shrink, self.safety * error ** (-1.0 / 3.0))
