@@ -53,6 +53,20 @@ def table(header: list[str], rows: list[list]) -> str:
     return "\n".join(lines)
 
 
+def style(ax, fontsize: int = 8, **labels) -> None:
+    """Axis labels/title, a light grid and the legend."""
+    ax.set(**labels)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=fontsize)
+
+
+def save(fig, title: str, path: Path, plt) -> None:
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 # ---------------------------------------------------------------------------------- statics
 def table1(out: Path, plt) -> str:
     rows, fig, axes = [], *plt.subplots(1, 2, figsize=(10, 4), sharey=True)
@@ -66,14 +80,10 @@ def table1(out: Path, plt) -> str:
         ax.plot(p20.x_model, -p20.z_star, "o", ms=3, color=line.get_color(),
                 label=f"θ0 = {theta}° moorline")
     for ax, t_star in zip(axes, (2, 20)):
-        ax.set(title=f"T* = {t_star}", xlabel="x* = x / H")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+        style(ax, 7, title=f"T* = {t_star}", xlabel="x* = x / H")
     axes[0].set_ylabel("-z* = -(depth / H)")
-    fig.suptitle("Table 1 / Figs. 5-6: embedded chain against the inverse catenary")
-    fig.tight_layout()
-    fig.savefig(out / "table1_profiles.png", dpi=120)
-    plt.close(fig)
+    save(fig, "Table 1 / Figs. 5-6: embedded chain against the inverse catenary",
+         out / "table1_profiles.png", plt)
     return "\n\n".join([
         "## Table 1: the embedded chain against the inverse catenary",
         "Neubecker & Randolph's weightless chain with a bearing growing linearly with depth "
@@ -143,13 +153,9 @@ def fig13(out: Path, plt) -> str:
                      pct(at200, paper.TABLE4[letter][2]), f"{fair[0]:.0f} .. {fair[-1]:.0f}"])
     for ax, title in zip(axes, ("(a) fairlead tension", "(b) anchor tension",
                                 "(c) fairlead minus anchor tension")):
-        ax.set(title=title, xlabel="fairlead x [m]", ylabel="kN")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.suptitle("Fig. 13: stiffness curves (x: the paper's Table 4 at x = 200 m)")
-    fig.tight_layout()
-    fig.savefig(out / "fig13_stiffness.png", dpi=120)
-    plt.close(fig)
+        style(ax, title=title, xlabel="fairlead x [m]", ylabel="kN")
+    save(fig, "Fig. 13: stiffness curves (x: the paper's Table 4 at x = 200 m)",
+         out / "fig13_stiffness.png", plt)
     return "\n\n".join([
         "## Fig. 13: stiffness curves",
         "The paper gives the curves as a figure only; the overlaid points are its Table 4 "
@@ -188,22 +194,17 @@ def surge_figure(runs: Surges, out: Path, name: str, title: str, overlay, plt) -
     for key, result in runs.results.items():
         s = result.series
         t = s.column("time")
-        style = "--" if "without" in key else "-"
-        axes[0].plot(t, s.column("fairlead_tension") / KN, style, lw=1.0, label=key)
-        axes[1].plot(t, s.column("anchor_tension") / KN, style, lw=1.0, label=key)
+        dash = "--" if "without" in key else "-"
+        axes[0].plot(t, s.column("fairlead_tension") / KN, dash, lw=1.0, label=key)
+        axes[1].plot(t, s.column("anchor_tension") / KN, dash, lw=1.0, label=key)
         if key.startswith("A"):
-            axes[2].plot(t, s.column("tdp_x"), style, lw=1.0, label=f"Case {key}")
+            axes[2].plot(t, s.column("tdp_x"), dash, lw=1.0, label=f"Case {key}")
     overlay(axes)
     for ax, label in zip(axes, ("fairlead tension [kN]", "anchor tension [kN]",
                                 "TDP x [m]")):
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, loc="upper right")
+        style(ax, ylabel=label)
     axes[-1].set_xlabel("time [s]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(out / name, dpi=120)
-    plt.close(fig)
+    save(fig, title, out / name, plt)
 
 
 def fig14(out: Path, plt) -> tuple[str, dict]:
