@@ -6,7 +6,7 @@ import pytest
 
 from moorline import ConfigError
 from moorline.dynamics import LineSimulator
-from moorline.prescribed import Surge
+from moorline.motions import Surge
 from moorline.system import load_system
 from moorline.system.motions import harmonic
 from moorline.system.simulator import SystemSimulator, SystemState

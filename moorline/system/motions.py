@@ -17,7 +17,7 @@ MOTION_COLUMNS = ("time", *DOFS)
 def harmonic(dof: str, amplitude: float, period: float, ramp_periods: float = 1.0,
              *, neutral=None):
     """``pose(t) = neutral + r(t) a sin(2 pi t / T) e_dof`` with the smooth ramp of
-    :class:`moorline.prescribed.Surge` (a [m] or [rad], T [s])."""
+    :class:`moorline.motions.Surge` (a [m] or [rad], T [s])."""
     if dof not in DOFS:
         raise ConfigError("dof", dof, f"must be one of {', '.join(DOFS)}")
     direction = np.zeros(6)
