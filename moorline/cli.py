@@ -12,7 +12,7 @@ import json
 import sys
 from typing import Sequence
 
-from .console import fail as _fail, run_stopped
+from .console import fail as _fail, progress_bar, run_stopped
 from .errors import ConfigError, ConvergenceError
 
 KN = 1e3
@@ -133,17 +133,18 @@ def _cmd_export_moordyn(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from .sweep import main as sweep
+
+    return sweep(args.spec, args.out, workers=args.workers, scheduler=args.scheduler,
+                 resume=args.resume)
+
+
 class _progress:
     """A tqdm bar on a terminal when tqdm is installed; otherwise nothing."""
 
     def __init__(self, total: int, enabled: bool):
-        self.bar = None
-        if enabled:
-            try:
-                from tqdm import tqdm
-            except ImportError:
-                return
-            self.bar = tqdm(total=total, unit="step", file=sys.stderr, leave=False)
+        self.bar = progress_bar(total, enabled, "step")
 
     def __enter__(self):
         return self.bar.update if self.bar is not None else None
@@ -212,6 +213,21 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--json", action="store_true",
                           help="print the last-period statistics as one JSON object (SI)")
     simulate.set_defaults(func=_cmd_simulate)
+
+    sweep = commands.add_parser("sweep", help="run a load-case sweep (TOML spec) on worker "
+                                              "processes; resumable; one results table")
+    sweep.add_argument("spec", metavar="SPEC.toml", help="the sweep spec (moorline/sweep.py)")
+    sweep.add_argument("--out", required=True, metavar="DIR",
+                       help="folder for cases/*.json and results.csv")
+    where = sweep.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=None, metavar="N",
+                       help="local Dask worker processes (default one per core; 0: run the "
+                            "cases in this process, without Dask)")
+    where.add_argument("--scheduler", metavar="ADDRESS",
+                       help="an existing Dask scheduler, e.g. tcp://10.0.0.1:8786")
+    sweep.add_argument("--resume", action="store_true",
+                       help="skip the cases already in DIR/cases")
+    sweep.set_defaults(func=_cmd_sweep)
 
     export = commands.add_parser("export-moordyn", help="write a MoorDyn v2 input file "
                                                         "(soil as extension options MoorDyn ignores)")

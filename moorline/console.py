@@ -12,6 +12,17 @@ def fail(message: str, status: int) -> int:
     return status
 
 
+def progress_bar(total: int, enabled: bool, unit: str):
+    """A tqdm bar on stderr when ``enabled`` (a terminal) and tqdm is installed; else None."""
+    if not enabled:
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return None
+    return tqdm(total=total, unit=unit, file=sys.stderr, leave=False)
+
+
 def run_stopped(failure_time: float, failure: Exception, csv: str | None) -> int:
     """Report a run that stopped early (a solver failure or a fairlead out of reach): exit 1,
     naming the time, the reason and the CSV kept up to the failure."""

@@ -1,0 +1,165 @@
+"""Load-case sweeps (issue 13): a spec, worker processes, failures as rows, resume.
+
+The cases are Case D of the paper (no soil: the fastest) under short surges, so that the
+tests time the machinery, not the solver.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import signal
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import pytest
+
+from moorline import cli
+from moorline.errors import ConfigError
+from moorline.sweep import STAT_COLUMNS, cases_from_spec, load_spec, run, run_one
+
+pytestmark = pytest.mark.integration
+
+SPEC = """
+[base]
+line = "xiong2016-D"
+duration = {duration}
+output_dt = 0.1
+solver = {{dt_max = 0.1}}
+motion = {{kind = "surge", amplitude = 2.0, period = 10.0}}
+
+[vary]
+"motion.amplitude" = {amplitudes}
+"motion.heading" = [0.0, 30.0]
+"seabed.stiffness" = [3.0e6]
+"""
+
+
+def spec_file(tmp_path, duration=3.0, amplitudes="[1.0, 2.0, 3.0]", extra=""):
+    path = tmp_path / "spec.toml"
+    path.write_text(SPEC.format(duration=duration, amplitudes=amplitudes) + extra)
+    return path
+
+
+def test_the_spec_builds_validated_cases(tmp_path):
+    cases = load_spec(spec_file(tmp_path, amplitudes="{from = 1.0, to = 3.0, count = 3}"))
+    assert len(cases) == 6 and len({c.case_id for c in cases}) == 6
+    assert [dict(c.varied)["motion.amplitude"] for c in cases[::2]] == [1.0, 2.0, 3.0]
+    turned = cases[1].case.motion.direction
+    assert turned == pytest.approx((3**0.5 / 2, 0.5, 0.0))
+
+
+@pytest.mark.parametrize("vary, field", [
+    ('"soil.su_gradnt" = [1.0]', "soil.su_gradnt"),
+    ('"motion.amplitude" = []', "vary.motion.amplitude"),
+    ('"motion.period" = {from = 1.0, to = 2.0, count = 0}', "vary.motion.period.count"),
+    ('"sections[1].length" = ["long"]', "sections[1].length"),
+    ('"sections[7].length" = [1.0]', "sections[7].length"),
+    ('"colour" = [1]', "colour"),
+])
+def test_spec_errors_name_the_field(tmp_path, vary, field):
+    data = {"base": {"line": "xiong2016-A", "duration": 10.0,
+                     "motion": {"kind": "surge", "amplitude": 1.0, "period": 10.0}}}
+    import tomllib
+
+    data["vary"] = tomllib.loads(vary)
+    with pytest.raises(ConfigError) as info:
+        cases_from_spec(data, tmp_path)
+    assert info.value.field == field
+
+
+def test_spec_errors_exit_2_with_one_line(tmp_path, capsys):
+    path = spec_file(tmp_path, extra='"mesh.fine_lenght" = [1.0]\n')
+    assert cli.main(["sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "mesh.fine_lenght" in err[0]
+
+
+@pytest.mark.slow
+def test_failed_cases_are_rows_and_the_exit_code_says_so(tmp_path, capsys):
+    """An amplitude that carries the fairlead out of the line's reach fails its case; the
+    others run; exit 3."""
+    path = spec_file(tmp_path, duration=6.0, amplitudes="[1.0, 400.0]")
+    out = tmp_path / "out"
+    assert cli.main(["sweep", str(path), "--out", str(out), "--workers", "0"]) == 3
+    rows = list(csv.DictReader((out / "results.csv").open()))
+    assert len(rows) == 4
+    bad = [r for r in rows if r["status"] == "failed"]
+    assert {r["motion.amplitude"] for r in bad} == {"400.0"}
+    assert all(r["error"] == "ConfigError" and "reaches" in r["message"] for r in bad)
+    assert all(r["fairlead_tension_max"] for r in rows if r["status"] == "ok")
+
+
+def test_without_dask_the_sweep_says_how_to_install_it(tmp_path, monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    path = spec_file(tmp_path)
+    assert cli.main(["sweep", str(path), "--out", str(tmp_path / "o"), "--workers", "2"]) == 2
+    assert "pip install 'moorline[sweep]'" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_a_2_worker_local_cluster_gives_the_in_process_table(tmp_path):
+    """12 cases on a real 2-worker LocalCluster through the Python API with an explicitly
+    created Client: every statistic equal to running the case in this process (bit for bit:
+    the same code on the same inputs; the tolerance 1e-12 allows nothing physical)."""
+    distributed = pytest.importorskip("distributed")
+    cases = load_spec(spec_file(tmp_path, amplitudes="[0.5, 1.0, 1.5, 2.0, 2.5, 3.0]"))
+    assert len(cases) == 12
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        rows = run(cases, tmp_path / "out", client=client)
+    assert [r["case_id"] for r in rows] == [c.case_id for c in cases]
+    for case, row in zip(cases, rows):
+        here = run_one(case.case)
+        assert row["status"] == here["status"] == "ok"
+        for column, _, _ in STAT_COLUMNS:
+            assert row[column] == pytest.approx(here[column], rel=1e-12, abs=0.0)
+        assert row["evaluations"] == here["evaluations"]
+    table = list(csv.DictReader((tmp_path / "out" / "results.csv").open()))
+    assert [float(r["fairlead_tension_max"]) for r in table] == [
+        r["fairlead_tension_max"] for r in rows]
+
+
+@pytest.mark.slow
+def test_a_killed_sweep_resumes_without_running_a_case_twice(tmp_path):
+    """SIGTERM to the CLI after some cases, then --resume: the table is complete and equal
+    to the cases run in this process, and the cases finished before the kill were not run
+    again (their files are unchanged, wall time included)."""
+    pytest.importorskip("distributed")
+    path = spec_file(tmp_path, duration=8.0, amplitudes="[0.5, 1.0, 1.5, 2.0, 2.5, 3.0]")
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "moorline", "sweep", str(path), "--out", str(out),
+               "--workers", "2"]
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while len(list((out / "cases").glob("*.json"))) < 3 and time.monotonic() < deadline:
+        if proc.poll() is not None:
+            break
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGTERM)
+    proc.wait(timeout=60)
+    before = {p.name: p.read_text() for p in (out / "cases").glob("*.json")}
+    assert 3 <= len(before) < 12, "the sweep should have been stopped part way"
+    assert not (out / "results.csv").exists()
+    done = subprocess.run(command + ["--resume"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    after = {p.name: p.read_text() for p in (out / "cases").glob("*.json")}
+    assert len(after) == 12
+    assert all(after[name] == text for name, text in before.items())
+    rows = {r["case_id"]: r for r in csv.DictReader((out / "results.csv").open())}
+    for case in load_spec(path):
+        here = run_one(case.case)
+        assert float(rows[case.case_id]["fairlead_tension_max"]) == pytest.approx(
+            here["fairlead_tension_max"], rel=1e-12)
+        assert json.loads(after[f"{case.case_id}.json"])["status"] == "ok"
+
+
+def test_resume_with_an_in_process_executor_skips_what_is_done(tmp_path):
+    cases = load_spec(spec_file(tmp_path, duration=1.0, amplitudes="[1.0]"))
+    first = run(cases[:1], tmp_path / "o", executor=ThreadPoolExecutor(1))
+    stamp = (tmp_path / "o" / "cases" / f"{cases[0].case_id}.json").stat().st_mtime_ns
+    rows = run(cases, tmp_path / "o", executor=ThreadPoolExecutor(1), resume=True)
+    assert rows[0] == first[0] and len(rows) == 2
+    assert (tmp_path / "o" / "cases" / f"{cases[0].case_id}.json").stat().st_mtime_ns == stamp
