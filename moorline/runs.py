@@ -166,6 +166,7 @@ class SolverOptions:
     rtol : float  its relative tolerance.
     atol : float  [N]  its absolute tolerance on the segment tension error.
     dt_min : float  [s]  its shortest step.
+    backend : str  "auto", "numba" (the compiled kernels) or "numpy" (the reference).
     """
 
     dt_max: float | None = None
@@ -178,15 +179,16 @@ class SolverOptions:
     rtol: float | None = None
     atol: float | None = None
     dt_min: float | None = None
+    backend: str | None = None
 
     def __post_init__(self):
         for f in fields(self):
             value = getattr(self, f.name)
             if value is None:
                 continue
-            if f.name == "scheme":
+            if f.name in ("scheme", "backend"):
                 if not isinstance(value, str):
-                    raise ConfigError("solver.scheme", value, "must be a scheme name")
+                    raise ConfigError(f"solver.{f.name}", value, "must be a name (a string)")
             elif f.name == "adaptive":
                 if not isinstance(value, bool):
                     raise ConfigError("solver.adaptive", value, "must be true or false")

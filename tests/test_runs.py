@@ -158,6 +158,29 @@ def test_fairlead_paths_agree_at_fine_output_steps():
     assert stats["linear"] == pytest.approx(stats["exact"], rel=5e-3)
 
 
+def test_the_backend_is_a_solver_option():
+    """The compiled kernels and the numpy reference through run_case: every statistic of the
+    same case within 1e-9 of the largest tension (they differ by rounding only: a step's
+    Newton iterations converge to 1e-6 of the largest tension, so 1e-9 of it flags any
+    difference in the physics; relative to the near-slack minimum anchor tension, 2 kN,
+    the rounding shows at 3e-9)."""
+    runs = {}
+    for backend in ("numpy", "numba"):
+        case = LoadCase(line="xiong2016-A", motion=Surge(6.0, 10.0), duration=10.0,
+                        solver=SolverOptions(backend=backend))
+        assert case.parameters()["solver.backend"] == backend
+        runs[backend] = run_case(case)
+    scale = runs["numpy"].statistics["fairlead_tension"]["max"]
+    for channel, stats in runs["numpy"].statistics.items():
+        if channel.endswith("tension"):
+            for stat, value in stats.items():
+                assert runs["numba"].statistics[channel][stat] == pytest.approx(
+                    value, rel=0.0, abs=1e-9 * scale)
+    tdp = runs["numpy"].statistics["tdp_x"]
+    assert runs["numba"].statistics["tdp_x"] == pytest.approx(tdp, rel=1e-9)
+    assert runs["numba"].solver == runs["numpy"].solver
+
+
 @pytest.mark.slow      # starts a fresh Python process
 def test_parameters_are_flat_and_the_id_is_stable_across_processes():
     case = LoadCase(line="xiong2016-A", motion=Surge(6.0, 10.0), duration=40.0,
