@@ -14,7 +14,7 @@ from types import ModuleType
 import pytest
 
 #: The optional dependencies of the tests (pyproject's ``test`` extra).
-OPTIONAL = ("fmpy", "pythonfmu", "moordyn", "libcosimpy", "moorpy")
+OPTIONAL = ("fmpy", "pythonfmu", "moordyn", "libcosimpy", "moorpy", "distributed")
 
 
 def in_ci() -> bool:

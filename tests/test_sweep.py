@@ -15,6 +15,8 @@ from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
+from optional_deps import require
+
 from moorline import cli
 from moorline.errors import ConfigError
 from moorline.sweep import STAT_COLUMNS, cases_from_spec, load_spec, run, run_one
@@ -103,7 +105,7 @@ def test_a_2_worker_local_cluster_gives_the_in_process_table(tmp_path):
     """12 cases on a real 2-worker LocalCluster through the Python API with an explicitly
     created Client: every statistic equal to running the case in this process (bit for bit:
     the same code on the same inputs; the tolerance 1e-12 allows nothing physical)."""
-    distributed = pytest.importorskip("distributed")
+    distributed = require("distributed")
     cases = load_spec(spec_file(tmp_path, amplitudes="[0.5, 1.0, 1.5, 2.0, 2.5, 3.0]"))
     assert len(cases) == 12
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
@@ -127,7 +129,7 @@ def test_a_killed_sweep_resumes_without_running_a_case_twice(tmp_path):
     """SIGTERM to the CLI after some cases, then --resume: the table is complete and equal
     to the cases run in this process, and the cases finished before the kill were not run
     again (their files are unchanged, wall time included)."""
-    pytest.importorskip("distributed")
+    require("distributed")
     path = spec_file(tmp_path, duration=8.0, amplitudes="[0.5, 1.0, 1.5, 2.0, 2.5, 3.0]")
     out = tmp_path / "out"
     command = [sys.executable, "-m", "moorline", "sweep", str(path), "--out", str(out),
