@@ -1,13 +1,16 @@
 """Error-controlled internal steps (moorline.dynamics.control): calm runs at dt_max, exact
 ends of every advance, restore and replay bit for bit, the solver's counts."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from moorline.dynamics import LineSimulator, SimulatorState
 from moorline.dynamics.control import StepControl
 from moorline.errors import ConfigError
+from moorline.io.moordyn import read_moordyn
 from moorline.motions import Surge
-from moorline.runs import SolverOptions
+from moorline.runs import LoadCase, SolverOptions, run_case
 
 
 def test_still_fairlead_steps_at_dt_max(case):
@@ -118,3 +121,50 @@ def test_adaptive_option_must_be_a_bool():
         SolverOptions(adaptive=1)
     assert SolverOptions(adaptive=True, rtol=1e-3).keywords() == {"adaptive": True,
                                                                    "rtol": 1e-3}
+
+
+# ---------------------------------------------------------------- accuracy (slow)
+CATENARY = Path(__file__).parent / "data" / "catenary-3chain.dat"
+
+
+def _extremes(model, motion, periods, **solver):
+    """Max and min fairlead tension over the last period [N] of a run told the motion at
+    every 0.05 s (the Hermite path of a co-simulation master), and its solver stats."""
+    case = LoadCase(line=model, motion=motion, duration=periods * motion.period,
+                    output_dt=0.05, solver=SolverOptions(**solver), fairlead_path="hermite")
+    result = run_case(case)
+    stats = result.statistics["fairlead_tension"]
+    return np.array([stats["max"], stats["min"]]), result.solver
+
+
+def _reference(model, motion, periods, dt=0.0025, smallest=0.0003):
+    """The dt -> 0 extremes: fixed steps halved until both move by less than 0.1 %."""
+    previous = _extremes(model, motion, periods, dt_max=dt)[0]
+    while dt / 2 >= smallest:
+        dt /= 2
+        current = _extremes(model, motion, periods, dt_max=dt)[0]
+        if np.all(np.abs(current / previous - 1) < 1e-3):
+            return current
+        previous = current
+    pytest.fail(f"the fixed-step reference did not settle to 0.1 % by dt = {dt:g} s")
+
+
+@pytest.mark.slow
+@pytest.mark.validation
+def test_default_tolerances_meet_the_extremes_targets_on_the_catenary_deck():
+    """The catenary deck of tests/data under its 4 m / 14 s surge: with error control at the
+    default rtol the largest and smallest fairlead tension of the last period are within
+    1 % and 3 % of the dt -> 0 reference (issue 15's targets), where the fixed steps of the
+    default dt_max miss the trough by 5 % (measured: 199.9 kN against 190.3 kN). Tightening
+    rtol from 1e-1 to 1e-2 moves both extremes toward the reference."""
+    model = read_moordyn(CATENARY)
+    motion = Surge(4.0, 14.0)
+    reference = _reference(model, motion, 3)
+    adaptive, stats = _extremes(model, motion, 3, adaptive=True)
+    error = np.abs(adaptive / reference - 1)
+    assert error[0] <= 0.01 and error[1] <= 0.03, (adaptive, reference)
+    assert stats.smallest_step < 0.05
+    fixed, _ = _extremes(model, motion, 3)
+    assert np.abs(fixed / reference - 1)[1] > 0.03      # what the control is for
+    loose, _ = _extremes(model, motion, 3, adaptive=True, rtol=1e-1)
+    assert np.all(error <= np.abs(loose / reference - 1))
