@@ -26,7 +26,9 @@ Run: python benchmarks/work_precision.py [--decks catenary,slack,caseD] [--no-mo
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -82,9 +84,10 @@ def main() -> None:
     parser.add_argument("--reference-dt", type=float, default=0.000625)
     args = parser.parse_args()
     points = {}
+    folder = Path(tempfile.mkdtemp())      # MoorDyn writes its .out files beside the deck
     for name in args.decks.split(","):
         file, motion, periods = DECKS[name]
-        path = DATA / file
+        path = Path(shutil.copy(DATA / file, folder))
         deck = read_moordyn_deck(path)
         duration = periods * motion.period
         runs = []
@@ -135,6 +138,7 @@ def main() -> None:
             print(f"  wall time moorline / MoorDyn at that accuracy: "
                   f"{best['moorline'][1] / best['MoorDyn'][1]:.3f}")
         points[name] = rows
+    shutil.rmtree(folder, ignore_errors=True)
     plot(points)
 
 
