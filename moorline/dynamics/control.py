@@ -36,10 +36,10 @@ from ..mesh import Mesh
 from ..newton import force_scale
 from .schemes import Scheme
 
-#: Default relative tolerance of the step error (see the module). Chosen by measurement:
-#: the fairlead tension extremes of the paper's Case A (6 m / 10 s), the catenary deck of
-#: tests/data and a shallow slack chain stay within 1 % (max) and 3 % (min) of the dt -> 0
-#: reference (tests/test_adaptive.py).
+#: Default relative tolerance of the step error (see the module). Chosen by measurement on
+#: the catenary deck of tests/data (4 m / 14 s surge): fairlead tension max / min of the last
+#: period 0.01 % / 0.13 % from the dt -> 0 reference at rtol 1e-2, 0.11 % / 1.9 % at 1e-1
+#: (tests/test_adaptive.py); benchmarks/work_precision.py has the other decks.
 DEFAULT_RTOL = 1e-2
 #: Default absolute tolerance of the tension error [N].
 DEFAULT_ATOL = 1e3
