@@ -12,8 +12,9 @@ cubic Hermite path, MoorDyn by its linear interpolation):
 For each run: the wall time of the time loop (initial conditions excluded), and the error of
 the largest and smallest fairlead tension over the last period and of the whole fairlead
 tension series (RMS over the coupling points, over the reference's RMS), each against the
-tool's own dt -> 0 reference: moorline at fixed dt_max = ``--reference-dt`` (default
-0.625 ms), MoorDyn at dtM = 0.125 ms. Against its own reference so that the difference of
+tool's own dt -> 0 reference: moorline at fixed steps of the deck's reference step (0.625
+ms; 0.156 ms for the slack chain, whose snap peak moves by 4 % from 0.625 to 0.3125 ms and
+by 0.3 % from there to 0.156 ms), MoorDyn at dtM = 0.125 ms. Against its own reference so that the difference of
 the two models (a few tenths of a percent, tests/test_moordyn.py) is not counted as error.
 
 The summary line: for each tool the cheapest run whose extremes are within 1 % (max) and
@@ -43,11 +44,12 @@ from validation.crosscheck import moordyn_surge, surge_case  # noqa: E402
 
 KN = 1e3
 DATA = ROOT / "tests" / "data"
-#: deck name -> (file, motion, periods)
+#: deck name -> (file, motion, periods, moorline's reference step [s])
 DECKS = {
-    "caseD": ("xiong2016-D-zeta05.dat", Surge(6.0, 10.0), 3),
-    "catenary": ("catenary-3chain.dat", Surge(4.0, 14.0), 3),
-    "slack": ("slack-chain-60m.dat", Surge(5.0, 10.0, direction=(0.0, 0.0, 1.0)), 3),
+    "caseD": ("xiong2016-D-zeta05.dat", Surge(6.0, 10.0), 3, 0.000625),
+    "catenary": ("catenary-3chain.dat", Surge(4.0, 14.0), 3, 0.000625),
+    "slack": ("slack-chain-60m.dat", Surge(5.0, 10.0, direction=(0.0, 0.0, 1.0)), 3,
+              0.00015625),
 }
 COUPLING = 0.05
 FIXED = (0.05, 0.02, 0.01, 0.005)
@@ -81,17 +83,16 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--decks", default=",".join(DECKS))
     parser.add_argument("--no-moordyn", action="store_true")
-    parser.add_argument("--reference-dt", type=float, default=0.000625)
     args = parser.parse_args()
     points = {}
     folder = Path(tempfile.mkdtemp())      # MoorDyn writes its .out files beside the deck
     for name in args.decks.split(","):
-        file, motion, periods = DECKS[name]
+        file, motion, periods, reference_dt = DECKS[name]
         path = Path(shutil.copy(DATA / file, folder))
         deck = read_moordyn_deck(path)
         duration = periods * motion.period
         runs = []
-        reference = moorline_run(deck, motion, duration, dt_max=args.reference_dt)
+        reference = moorline_run(deck, motion, duration, dt_max=reference_dt)
         for dt in FIXED:
             runs.append(("moorline", f"fixed dt {dt:g} s", moorline_run(deck, motion, duration,
                                                                      dt_max=dt), reference))
@@ -113,7 +114,7 @@ def main() -> None:
               f"along {motion.direction}, T = {motion.period:g} s, {duration:g} s, coupling "
               f"{COUPLING:g} s")
         rmx, rmn, _ = measures(reference, motion.period)
-        print(f"  moorline reference (fixed {args.reference_dt * 1e3:g} ms): max "
+        print(f"  moorline reference (fixed {reference_dt * 1e3:g} ms): max "
               f"{rmx / KN:.1f} kN, min {rmn / KN:.1f} kN, wall {reference.wall_time:.2f} s")
         if md_reference is not None:
             mmx, mmn, _ = measures(md_reference, motion.period)
