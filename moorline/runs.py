@@ -337,7 +337,10 @@ class CaseResult:
     case : LoadCase
     series : TimeSeries  every output step, the start (t = 0) first.
     statistics : dict or None  [SI]  :meth:`TimeSeries.last_period_stats` over
-        ``case.statistics_window``; None when the run failed.
+        ``case.statistics_window``, and over the same window the embedded length
+        (``embedded_length`` max/min/mean [m]) and, when a section has a
+        ``breaking_load``, the utilisation (``utilisation`` max: the largest section
+        tension over its breaking load); None when the run failed.
     solver : SolverStats  steps, force evaluations, factorisations, retried steps.
     """
 
@@ -398,22 +401,59 @@ def run_case(case: LoadCase, *, progress: Callable[[int], None] | None = None) -
     path = case.motion.path(model.fairlead)
     start = sim.initialise(path(0.0)[0])
     advance = _advance_to(sim, case, path)
+    rating = _LineRating(model, sim.mesh)
     rows, failure, failure_time = [result_row(start)], None, None
+    rating.record(start)
     t0 = _clock.perf_counter()
     for k in range(1, case.steps + 1):
         t = start.time + k * case.output_dt
         try:
-            rows.append(result_row(advance(t)))
+            res = advance(t)
         except (ConvergenceError, ConfigError) as exc:
             failure, failure_time = exc, t
             break
+        rows.append(result_row(res))
+        rating.record(res)
         if progress is not None:
             progress(1)
     series = TimeSeries(rows, wall_time=_clock.perf_counter() - t0, failure=failure,
                         failure_time=failure_time)
-    statistics = (series.last_period_stats(case.statistics_window) if failure is None
-                  else None)
+    statistics = None
+    if failure is None:
+        statistics = {**series.last_period_stats(case.statistics_window),
+                      **rating.statistics(series.column("time"), case.statistics_window)}
     return CaseResult(case, series, statistics, sim.stats)
+
+
+class _LineRating:
+    """Per output step: the embedded length and the utilisation (the largest segment
+    tension of a section over its ``breaking_load``, the largest over the sections that
+    have one), for the statistics of :func:`run_case`."""
+
+    def __init__(self, model: LineModel, mesh):
+        section = np.asarray(mesh.section)
+        self._rated = [(section == k, s.breaking_load) for k, s in enumerate(model.sections)
+                       if s.breaking_load is not None]
+        self.embedded: list[float] = []
+        self.utilisation: list[float] = []
+
+    def record(self, res: LineResult) -> None:
+        self.embedded.append(float(res.embedded_length))
+        if self._rated:
+            tension = np.asarray(res.segment_tension)
+            self.utilisation.append(max(float(tension[mask].max()) / rated
+                                        for mask, rated in self._rated))
+
+    def statistics(self, time: np.ndarray, window: float) -> dict:
+        """``embedded_length`` max/min/mean [m] and, when a section has a breaking load,
+        ``utilisation`` max [-], over the samples of the last ``window`` [s]."""
+        last = time >= time[-1] - window - 1e-9
+        embedded = np.asarray(self.embedded)[last]
+        stats = {"embedded_length": {"max": float(embedded.max()), "min": float(embedded.min()),
+                                     "mean": float(embedded.mean())}}
+        if self._rated:
+            stats["utilisation"] = {"max": float(np.asarray(self.utilisation)[last].max())}
+        return stats
 
 
 def stats_table(stats: dict) -> str:

@@ -29,7 +29,9 @@ with ``resume`` the cases found there are not run again. A case that fails (no s
 solution, a convergence failure) is a row with its error type and message; the sweep goes on.
 At the end ``DIR/results.csv`` (and ``results.parquet`` when pyarrow is installed) holds one
 row per case: its id, the varied parameters, the status, the statistics of the last window
-(max/min/mean fairlead and anchor tension, TDP x range), the solver's work and the wall time.
+(max/min/mean fairlead and anchor tension [N], TDP x range [m], max/min/mean embedded
+length [m], the largest utilisation: section tension over its ``breaking_load``, empty
+when no section has one), the solver's work and the wall time [s].
 
 Needs the optional ``dask[distributed]`` (``pip install moorline[sweep]``) unless an
 executor is given.
@@ -58,7 +60,9 @@ from .runs import LoadCase, SolverOptions, run_case
 STAT_COLUMNS = tuple((f"{channel}_{stat}", channel, stat)
                      for channel, stats in (("fairlead_tension", ("max", "min", "mean")),
                                             ("anchor_tension", ("max", "min", "mean")),
-                                            ("tdp_x", ("max", "min")))
+                                            ("tdp_x", ("max", "min")),
+                                            ("embedded_length", ("max", "min", "mean")),
+                                            ("utilisation", ("max",)))
                      for stat in stats)
 #: Solver-work columns.
 WORK_COLUMNS = ("steps", "evaluations", "factorisations", "retried_steps")

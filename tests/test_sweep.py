@@ -117,7 +117,10 @@ def test_a_2_worker_local_cluster_gives_the_in_process_table(tmp_path):
         here = run_one(case.case)
         assert row["status"] == here["status"] == "ok"
         for column, _, _ in STAT_COLUMNS:
-            assert row[column] == pytest.approx(here[column], rel=1e-12, abs=0.0)
+            if column == "utilisation_max":          # Case D has no breaking load
+                assert row[column] is here[column] is None
+            else:
+                assert row[column] == pytest.approx(here[column], rel=1e-12, abs=0.0)
         assert row["evaluations"] == here["evaluations"]
     table = list(csv.DictReader((tmp_path / "out" / "results.csv").open()))
     assert [float(r["fairlead_tension_max"]) for r in table] == [
@@ -165,3 +168,44 @@ def test_resume_with_an_in_process_executor_skips_what_is_done(tmp_path):
     rows = run(cases, tmp_path / "o", executor=ThreadPoolExecutor(1), resume=True)
     assert rows[0] == first[0] and len(rows) == 2
     assert (tmp_path / "o" / "cases" / f"{cases[0].case_id}.json").stat().st_mtime_ns == stamp
+
+
+def test_the_table_has_embedded_length_and_utilisation(tmp_path):
+    """Case A (soil) under a 1 cm surge for 1 s: the embedded length stays the static one
+    (to 1e-4 relative: a centimetre of fairlead motion moves the embedment by micrometres;
+    a wrong quantity, e.g. the unstretched length or zero, is off by far more); the
+    utilisation of the fairlead chain scales with 1/breaking_load exactly and is the top
+    segment's tension, within 3 % of the fairlead reaction (which adds the lumped weight and
+    drag of the fairlead node's half segments); without any breaking load the column is
+    empty; results.parquet (with pyarrow) holds the same table as results.csv."""
+    from moorline.io.config import load_config
+    from moorline.statics import solve_static
+
+    spec = {"base": {"line": "xiong2016-A", "duration": 1.0, "output_dt": 0.1,
+                     "motion": {"kind": "surge", "amplitude": 0.01, "period": 10.0}},
+            "vary": {"sections[2].breaking_load": [5.0e6, 1.0e7]}}
+    rows = run(cases_from_spec(spec), tmp_path / "o", executor=ThreadPoolExecutor(1))
+    static = solve_static(load_config("xiong2016-A")).embedded_length
+    assert static > 1.0
+    for row in rows:
+        assert row["status"] == "ok"
+        for stat in ("max", "min", "mean"):
+            assert row[f"embedded_length_{stat}"] == pytest.approx(static, rel=1e-4)
+    assert rows[0]["utilisation_max"] == pytest.approx(2 * rows[1]["utilisation_max"],
+                                                       rel=1e-12)
+    assert rows[0]["utilisation_max"] * 5.0e6 == pytest.approx(
+        rows[0]["fairlead_tension_max"], rel=3e-2)
+    table = list(csv.DictReader((tmp_path / "o" / "results.csv").open()))
+    assert float(table[0]["utilisation_max"]) == rows[0]["utilisation_max"]
+    unrated = run(cases_from_spec({**spec, "vary": {"motion.amplitude": [0.01]}}),
+                  tmp_path / "u", executor=ThreadPoolExecutor(1))
+    assert unrated[0]["utilisation_max"] is None
+    assert list(csv.DictReader((tmp_path / "u" / "results.csv").open()))[0][
+        "utilisation_max"] == ""
+    try:
+        import pyarrow.parquet
+    except ImportError:
+        return
+    parquet = pyarrow.parquet.read_table(tmp_path / "o" / "results.parquet").to_pylist()
+    assert [r["utilisation_max"] for r in parquet] == [r["utilisation_max"] for r in rows]
+    assert list(parquet[0]) == list(table[0])
