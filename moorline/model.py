@@ -53,7 +53,7 @@ def _point(name: str, value) -> np.ndarray:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError):
         raise ConfigError(name, value, "must be three numbers [x, y, z] in m") from None
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+    if arr.shape != (3,) or not all(map(math.isfinite, arr.tolist())):
         raise ConfigError(name, value, "must be three finite numbers [x, y, z] in m")
     return _frozen_array(arr)
 
@@ -393,7 +393,8 @@ class LineModel(_ArrayValue):
         mudline = self.environment.mudline
         if point[2] <= mudline:
             raise ConfigError(name, point.tolist(), f"z must be above the mudline ({mudline:g} m)")
-        chord = float(np.linalg.norm(point - self.anchor))
+        offset = point - self.anchor
+        chord = math.sqrt(offset.dot(offset))      # = np.linalg.norm(offset), without its overhead
         reach = self.length * (1.0 + MAX_CHORD_STRAIN)
         if chord > reach:
             raise ConfigError(name, point.tolist(),

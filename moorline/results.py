@@ -1,11 +1,10 @@
 """What a solution reports: end reactions, touchdown point, embedded length (docs/reference.md)."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from .forces import SegmentGeometry
 
 
 @dataclass
@@ -28,6 +27,10 @@ class LineResult:
     residual : float  [N]  largest nodal force residual left.
     time : float  [s]
     velocities : ndarray (n_nodes, 3) or None  [m/s]
+
+    A result made by :func:`line_result` computes the TDP and the embedded lengths when one
+    of them is first read (from its own copies of the solution): a time loop that reads only
+    the end forces does not pay for them. It pickles, compares and copies as any other.
     """
 
     positions: np.ndarray
@@ -42,6 +45,18 @@ class LineResult:
     residual: float = 0.0
     time: float = 0.0
     velocities: np.ndarray | None = field(default=None, repr=False)
+
+    def __getattr__(self, name: str):
+        # reached only for an attribute not yet in __dict__: a derived field still pending
+        if name in _DERIVED:
+            pending = self.__dict__.pop("_pending", None)
+            if pending is not None:
+                self.__dict__.update(zip(_DERIVED, _derived(*pending)))
+                return self.__dict__[name]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    def __getstate__(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
 
     @property
     def fairlead_tension(self) -> float:
@@ -81,6 +96,23 @@ class LineResult:
         return out
 
 
+def _last_crossing(z: np.ndarray, mudline: float) -> int | None:
+    """Index j of the last segment with z[j] <= mudline < z[j + 1] (None when none)."""
+    zs = z.tolist()             # one conversion, then float compares (the hot path)
+    for j in range(len(zs) - 2, -1, -1):
+        if zs[j] <= mudline < zs[j + 1]:
+            return j
+    return None
+
+
+def _interpolated(positions: np.ndarray, rows: np.ndarray, j: int, mudline: float):
+    """TDP position and ``rows[0]`` to ``rows[1]`` (the values at nodes j, j + 1)
+    interpolated linearly to the mudline crossing of segment j."""
+    z0, z1 = float(positions[j, 2]), float(positions[j + 1, 2])
+    t = (mudline - z0) / (z1 - z0)
+    return ((1 - t) * positions[j] + t * positions[j + 1], (1 - t) * rows[0] + t * rows[1])
+
+
 def touchdown(positions: np.ndarray, node_tension: np.ndarray,
               mudline: float) -> tuple[np.ndarray, np.ndarray]:
     """TDP position and internal force, by linear interpolation along the crossing segment.
@@ -88,20 +120,17 @@ def touchdown(positions: np.ndarray, node_tension: np.ndarray,
     ``node_tension`` (n_nodes, 3) is the internal force at every node, pointing toward the
     fairlead (the reactions at the two ends).
     """
-    z = positions[:, 2]
-    crossing = np.flatnonzero((z[:-1] <= mudline) & (z[1:] > mudline))
-    if len(crossing) == 0:
+    j = _last_crossing(positions[:, 2], mudline)
+    if j is None:
         return positions[0].copy(), node_tension[0].copy()
-    j = crossing[-1]
-    t = (mudline - z[j]) / (z[j + 1] - z[j])
-    return ((1 - t) * positions[j] + t * positions[j + 1],
-            (1 - t) * node_tension[j] + t * node_tension[j + 1])
+    return _interpolated(positions, node_tension[j:j + 2], j, mudline)
 
 
 def line_result(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarray,
                 fraction: np.ndarray, unstretched: np.ndarray, mudline: float,
                 **extra) -> LineResult:
-    """Build a :class:`LineResult` from a solved state.
+    """Build a :class:`LineResult` from a solved state (its TDP and embedded lengths are
+    computed when first read, by :func:`_derived`).
 
     Parameters
     ----------
@@ -110,15 +139,48 @@ def line_result(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarr
     fraction : ndarray (n_seg,)  embedded fraction of every segment.
     unstretched : ndarray (n_seg,)  [m]  unstretched segment lengths.
     """
-    geom = SegmentGeometry.of(positions)
-    seg_vec = tension[:, None] * geom.tangent
-    node_tension = np.empty_like(positions)
-    node_tension[1:-1] = 0.5 * (seg_vec[:-1] + seg_vec[1:])
-    node_tension[0] = node_force[0]
-    node_tension[-1] = -node_force[-1]
-    tdp, tdp_force = touchdown(positions, node_tension, mudline)
-    return LineResult(positions=positions.copy(), segment_tension=tension.copy(),
-                      fairlead_force=node_force[-1].copy(), anchor_force=node_force[0].copy(),
-                      tdp_position=tdp, tdp_force=tdp_force,
-                      embedded_length=float(np.dot(geom.length, fraction)),
-                      embedded_unstretched_length=float(np.dot(unstretched, fraction)), **extra)
+    result = LineResult.__new__(LineResult)
+    result.__dict__.update(_DEFAULTS, positions=positions.copy(),
+                           segment_tension=tension.copy(), fairlead_force=node_force[-1].copy(),
+                           anchor_force=node_force[0].copy(), **extra)
+    result._pending = (positions.copy(), tension.copy(), node_force.copy(), fraction.copy(),
+                       unstretched.copy(), mudline)
+    return result
+
+
+#: The fields of a :class:`LineResult` that :func:`_derived` computes.
+_DERIVED = ("tdp_position", "tdp_force", "embedded_length", "embedded_unstretched_length")
+#: The defaults of its optional fields.
+_DEFAULTS = {f.name: f.default for f in fields(LineResult) if f.name in
+             ("iterations", "residual", "time", "velocities")}
+
+
+def _derived(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarray,
+             fraction: np.ndarray, unstretched: np.ndarray, mudline: float):
+    """The TDP position and force and the embedded stretched and unstretched lengths of a
+    solved state (the arguments of :func:`line_result`), in :data:`_DERIVED`'s order.
+
+    The internal force at a node is its reaction at the two ends and the mean of its two
+    segments' tension vectors inside; only the two nodes of the TDP's segment are needed
+    (the same arithmetic as :func:`touchdown` over all nodes, at a fraction of the cost).
+    """
+    delta = positions[1:] - positions[:-1]          # as SegmentGeometry.of
+    length = np.sqrt(np.einsum("ij,ij->i", delta, delta))
+    last = len(positions) - 1
+
+    def node_tension(k: int) -> np.ndarray:
+        if k == 0:
+            return node_force[0]
+        if k == last:
+            return -node_force[-1]
+        return 0.5 * (tension[k - 1] * (delta[k - 1] / length[k - 1])
+                      + tension[k] * (delta[k] / length[k]))
+
+    j = _last_crossing(positions[:, 2], mudline)
+    if j is None:
+        tdp, tdp_force = positions[0].copy(), node_force[0].copy()
+    else:
+        tdp, tdp_force = _interpolated(positions, (node_tension(j), node_tension(j + 1)), j,
+                                       mudline)
+    return (tdp, tdp_force, float(np.dot(length, fraction)),
+            float(np.dot(unstretched, fraction)))
