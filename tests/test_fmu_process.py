@@ -128,3 +128,36 @@ def _positions(config) -> np.ndarray:
 
     path = Surge(6.0, 10.0).path(load_config(config).fairlead)
     return np.array([path(float(t))[0] for t in fmu_masters.times()])
+
+
+# ---------------------------------------------------------------- exit and memory
+def cycles_script(fmu, *args) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(Path(__file__).parent / "fmu_cycles.py"),
+                           str(fmu), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                          text=True, timeout=300)
+
+
+@pytest.mark.slow
+def test_seven_instances_six_failing_exit_cleanly_with_stdout_piped(fmu_path):
+    """The host used to abort at exit (``corrupted double-linked list``, rc 134) in 11 of 11
+    such runs with stdout on a pipe: 20 runs, rc 0 each."""
+    codes = []
+    for _ in range(20):
+        done = cycles_script(fmu_path, "seven")
+        codes.append(done.returncode)
+        assert "done" in done.stdout, done.stderr[-2000:]
+    assert codes == [0] * 20
+
+
+@pytest.mark.slow
+def test_memory_per_instantiate_free_cycle_is_small(fmu_path):
+    """500 cycles: the resident memory grows by at most 20 KiB per cycle from cycle 100 on
+    (it grew 74 KiB per cycle before each instance took its folder off sys.path; measured
+    now about 13 KiB, of which a trivial pythonfmu FMU shows 7 KiB); sys.path does not grow
+    with the instances."""
+    done = cycles_script(fmu_path, "memory", "500")
+    assert done.returncode == 0, done.stderr[-2000:]
+    report = json.loads(done.stdout.strip().splitlines()[-1])
+    per_cycle = (report["after_all"] - report["after_100"]) / (report["cycles"] - 100)
+    assert per_cycle <= 20.0, report
+    assert report["sys_path"] < 20, report
