@@ -81,20 +81,57 @@ def _cmd_stiffness(args: argparse.Namespace) -> int:
     return 0
 
 
+#: Fewest samples of the last period the statistics are computed from.
+MIN_SAMPLES_PER_PERIOD = 20
+#: Extensions matplotlib writes (checked before a run, not after it).
+PLOT_FORMATS = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".ps", ".tif", ".tiff",
+                ".webp")
+
+
+class _Interrupted(ConvergenceError):
+    """Ctrl-C during a run: the run stops at the next output step like a solver failure,
+    so that what was computed is kept."""
+
+    def __init__(self, time: float | None = None):
+        super().__init__("interrupted (Ctrl-C)", iterations=0, residual=0.0, time=time)
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
+    import signal
+
     from .io import load_config
     from .motions import Surge
     from .runs import LoadCase, SolverOptions, run_case, stats_table
 
+    _check_run_options(args)
     model = load_config(args.config)
     case = LoadCase(line=model, motion=Surge(args.amplitude, args.period, args.ramp_periods),
-                    duration=args.periods * args.period, output_dt=args.dt,
+                    duration=args.periods * args.period, output_dt=args.output_dt,
                     solver=SolverOptions(dt_max=args.dt_max))
-    with _progress(case.steps, enabled=not args.json and sys.stderr.isatty()) as advance:
-        result = run_case(case, progress=advance)
+    interrupted = []
+
+    def on_sigint(signum, frame):
+        interrupted.append(True)
+        signal.signal(signal.SIGINT, signal.default_int_handler)   # a second one: at once
+
+    previous = signal.signal(signal.SIGINT, on_sigint)
+    try:
+        with _progress(case.steps, enabled=not args.json and sys.stderr.isatty()) as bar:
+            def advance(count: int) -> None:
+                if interrupted:
+                    raise _Interrupted()
+                if bar is not None:
+                    bar(count)
+
+            result = run_case(case, progress=advance)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     series = result.series
     if args.csv:
         series.write_csv(args.csv)
+    if isinstance(series.failure, _Interrupted):
+        return _fail(f"interrupted at t = {series.rows[-1][0]:.6g} s"
+                     + (f" (CSV written up to there: {args.csv})" if args.csv else ""), 130)
     if args.plot:
         from .plots import plot_time_series
         plot_time_series(series, args.plot, f"{model.name}: a = {args.amplitude:g} m, "
@@ -109,6 +146,87 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
           f"{args.periods:g} periods; statistics over the last period")
     print(stats_table(stats))
     return 0
+
+
+def _check_run_options(args: argparse.Namespace) -> None:
+    """What can be checked before a run: numbers, the statistics' samples, the files."""
+    import math
+
+    for name in ("amplitude", "period", "periods", "ramp_periods", "output_dt", "dt_max"):
+        value = getattr(args, name)
+        if value is not None and not math.isfinite(value):
+            raise ConfigError(f"--{name.replace('_', '-')}", value, "must be a finite number")
+    for name in ("period", "output_dt"):
+        if not getattr(args, name) > 0:
+            raise ConfigError(f"--{name.replace('_', '-')}", getattr(args, name), "must be > 0 s")
+    if args.dt_max is not None and not args.dt_max > 0:
+        raise ConfigError("--dt-max", args.dt_max, "must be > 0 s")
+    if not args.periods >= 1:
+        raise ConfigError("--periods", args.periods, "must be >= 1: the statistics are over "
+                                                     "the last whole period")
+    samples = args.period / args.output_dt
+    if samples < MIN_SAMPLES_PER_PERIOD - 1e-9:
+        raise ConfigError("--output-dt", args.output_dt,
+                          f"gives {samples:.3g} samples per period of {args.period:g} s; at "
+                          f"least {MIN_SAMPLES_PER_PERIOD} are needed for the statistics "
+                          f"(--output-dt <= {args.period / MIN_SAMPLES_PER_PERIOD:g} s)")
+    if args.dt_max is not None:
+        ratio = args.output_dt / args.dt_max
+        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
+            raise ConfigError("--output-dt", args.output_dt,
+                              f"must be a whole multiple of --dt-max ({args.dt_max:g} s), so "
+                              f"that the output step does not change the integration")
+    if args.csv:
+        _check_writable("--csv", args.csv)
+    if args.plot:
+        from pathlib import Path
+        if Path(args.plot).suffix.lower() not in PLOT_FORMATS:
+            raise ConfigError("--plot", args.plot,
+                              f"must end in one of {', '.join(PLOT_FORMATS)}")
+        _check_writable("--plot", args.plot)
+
+
+def _check_writable(option: str, path: str) -> None:
+    """A file that can be written (created empty now if it did not exist)."""
+    from pathlib import Path
+    target = Path(path)
+    if target.is_dir() or not target.parent.is_dir():
+        raise ConfigError(option, path, "must be a file in an existing folder")
+    existed = target.exists()
+    try:
+        with open(target, "a"):
+            pass
+    except OSError as exc:
+        raise ConfigError(option, path, f"cannot be written ({exc.strerror})") from None
+    if not existed:
+        target.unlink()
+
+
+def _units_hint(args: argparse.Namespace) -> str:
+    """For a convergence failure: a line far softer or stiffer than its weight implies
+    (an axial stiffness typed in kN, or in mN) is named, with the strain it would take."""
+    config = getattr(args, "config", None)
+    if not isinstance(config, str):
+        return ""
+    try:
+        from .io import load_config
+        model = load_config(config)
+        g = model.environment.gravity
+        rho = model.environment.water_density
+        total = sum(abs(s.masses(rho)[1]) * g * s.length for s in model.sections)
+    except Exception:  # noqa: BLE001 - a hint only; the error itself is reported anyway
+        return ""
+    for i, section in enumerate(model.sections):
+        strain = total / section.axial_stiffness      # the whole line's weight on it
+        if strain > 0.05:
+            return (f"; hint: sections[{i}].axial_stiffness = {section.axial_stiffness:g} N "
+                    f"would stretch {strain:.0%} under the line's own weight "
+                    f"({total:.3g} N): axial stiffnesses are in N (typed in kN?)")
+        if strain < 1e-9:
+            return (f"; hint: sections[{i}].axial_stiffness = {section.axial_stiffness:g} N "
+                    f"is stiffer than any rope or chain ({strain:.1e} strain under the "
+                    f"line's own weight): axial stiffnesses are in N")
+    return ""
 
 
 def _cmd_export_moordyn(args: argparse.Namespace) -> int:
@@ -204,10 +322,14 @@ def build_parser() -> argparse.ArgumentParser:
                           help="duration in periods")
     simulate.add_argument("--ramp-periods", type=float, default=1.0, metavar="R",
                           help="periods of the smooth amplitude ramp r (default 1)")
-    simulate.add_argument("--dt", type=float, default=0.05, metavar="DT",
-                          help="output step [s] (default 0.05)")
+    simulate.add_argument("--output-dt", "--dt", type=float, default=0.05, metavar="DT",
+                          dest="output_dt",
+                          help="output step [s] (default 0.05; --dt is a deprecated alias). "
+                               "Without --dt-max the internal step is the shorter of the "
+                               "solver's default and this")
     simulate.add_argument("--dt-max", type=float, default=None, metavar="S",
-                          help="longest internal step [s] (default the solver's)")
+                          help="internal (integration) step [s] (default the solver's); "
+                               "--output-dt must be a whole multiple of it")
     simulate.add_argument("--csv", metavar="FILE", help="write the time series (SI units)")
     simulate.add_argument("--plot", metavar="FILE.png", help="draw the Fig. 14/15 panels")
     simulate.add_argument("--json", action="store_true",
@@ -247,10 +369,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
+    except KeyboardInterrupt:
+        return _fail("interrupted (Ctrl-C)", 130)
     except ConfigError as exc:
         return _fail(str(exc), 2)
     except ConvergenceError as exc:
-        return _fail(str(exc), 1)
+        return _fail(str(exc) + _units_hint(args), 1)
+    except ArithmeticError as exc:          # numpy's LinAlgError, a singular Jacobian
+        return _fail(f"the solver failed: {exc}" + _units_hint(args), 1)
     except ImportError as exc:
         if exc.name != "matplotlib":
             raise

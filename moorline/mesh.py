@@ -71,13 +71,21 @@ class Mesh:
         return np.concatenate([[0.0], np.cumsum(self.length)])
 
 
+#: Most segments a line may be cut into (a length typed in mm, or 1e30, would ask for more).
+MAX_SEGMENTS = 100_000
+
+
 def _cuts(start: float, stop: float, fine_end: float, fine: float, coarse: float) -> list[float]:
     """Segment lengths for the arc interval [start, stop] of one section."""
     pieces = []
     split = min(max(fine_end, start), stop)
     for a, b, longest in ((start, split, fine), (split, stop, coarse)):
         if b - a > 1e-9:
-            n = max(1, math.ceil((b - a) / longest - 1e-9))
+            count = (b - a) / longest - 1e-9
+            if not count <= MAX_SEGMENTS:
+                raise ValueError(f"{b - a:.6g} m in segments of {longest:g} m would need "
+                                 f"{count:.3g} segments; at most {MAX_SEGMENTS} allowed")
+            n = max(1, math.ceil(count))
             pieces += [(b - a) / n] * n
     return pieces
 
@@ -90,8 +98,12 @@ def discretise(model: LineModel) -> Mesh:
     for index, sec in enumerate(model.sections):
         stop = start + sec.length
         dry_mass, wet_mass = sec.masses(rho)
-        for length in _cuts(start, stop, model.mesh.fine_length,
-                            model.mesh.fine_segment_length, sec.segment_length):
+        try:
+            cuts = _cuts(start, stop, model.mesh.fine_length, model.mesh.fine_segment_length,
+                         sec.segment_length)
+        except ValueError as exc:
+            raise ConfigError(f"sections[{index}].length", sec.length, str(exc)) from None
+        for length in cuts:
             rows.append((length, sec.axial_stiffness, sec.diameter, dry_mass,
                          wet_mass * g, sec.cdn, sec.cdt, sec.can, sec.cat,
                          sec.axial_damping, index))

@@ -409,13 +409,13 @@ def run_case(case: LoadCase, *, progress: Callable[[int], None] | None = None) -
         t = start.time + k * case.output_dt
         try:
             res = advance(t)
+            rows.append(result_row(res))
+            rating.record(res)
+            if progress is not None:          # may stop the run too (the CLI's Ctrl-C)
+                progress(1)
         except (ConvergenceError, ConfigError) as exc:
             failure, failure_time = exc, t
             break
-        rows.append(result_row(res))
-        rating.record(res)
-        if progress is not None:
-            progress(1)
     series = TimeSeries(rows, wall_time=_clock.perf_counter() - t0, failure=failure,
                         failure_time=failure_time)
     statistics = None

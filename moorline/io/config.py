@@ -35,6 +35,7 @@ the wrong type raises :class:`~moorline.errors.ConfigError` naming the dotted fi
 
     [anchor]
     position = [0.0, 0.0, -310.0]         # required, the padeye [m]
+    mid_water = false                     # optional: true lets the end be above the mudline
 
     [fairlead]
     position = [200.0, 0.0, 0.0]          # required [m]
@@ -83,6 +84,7 @@ _SOIL = ("su0", "su_gradient", "nc", "e_tangential", "e_normal", "slip_distance"
 _SEABED = ("stiffness", "damping")
 _MESH = ("fine_length", "fine_segment_length")
 _POINT = ("position",)
+_ANCHOR = ("position", "mid_water")
 _SECTION = ("name", "length", "diameter", "axial_stiffness", "dry_mass", "wet_mass", "cdn",
             "cdt", "can", "cat", "segment_length", "axial_damping", "breaking_load")
 _SECTION_REQUIRED = ("length", "diameter", "axial_stiffness")
@@ -186,9 +188,11 @@ def model_from_dict(data: dict, *, default_name: str = "") -> LineModel:
                               ("mesh", _MESH, MeshSpec)):
         if key in top:
             optional[key] = cls(**_table(top[key], key, allowed))
+    anchor = _table(top["anchor"], "anchor", _ANCHOR, _POINT)
     return LineModel(
         sections=sections,
-        anchor=_table(top["anchor"], "anchor", _POINT, _POINT)["position"],
+        anchor=anchor["position"],
+        anchor_mid_water=anchor.get("mid_water", False),
         fairlead=_table(top["fairlead"], "fairlead", _POINT, _POINT)["position"],
         environment=environment,
         name=_string(top, "", "name") or default_name,
