@@ -1,6 +1,8 @@
-"""FMU timings: real-time factor of MooringLine.fmu driven by fmpy against the same run made
-directly with LineSimulator (same steps, same C1 fairlead path), and the overhead of one
-doStep; then why the FMU's path is C1: the peak tension at 0.1 s and 0.01 s communication
+"""FMU timings: real-time factor of MooringLine.fmu driven by fmpy (standard input timing)
+against the same computation made directly (``moorline.fmu.host.path_reference``: same
+steps, same input path), and the cost of one doStep besides the solver, split into the
+slave's own Python glue (its setReal, doStep and getReal callbacks minus the solver) and
+the rest (fmpy's ctypes calls and pythonfmu's C layer); then why the FMU's path is C1: the peak tension at 0.1 s and 0.01 s communication
 steps with a piecewise-linear and with the C1 path (direct runs, 0.01 s internal steps).
 
 Run: python benchmarks/bench_fmu.py [--config xiong2016-A] [--duration 20]
@@ -51,42 +53,52 @@ def direct(config: str, times, positions, dt_max: float, c1: bool = True) -> np.
                           dt_max=dt_max)[1:, TENSION]
 
 
-class SolverClock:
-    """Time spent inside the bundled LineSimulator.advance (the FMU runs in this process):
-    the rest of a doStep is the FMU's overhead (fmpy, pythonfmu's C layer, the slave)."""
+class MethodClock:
+    """Seconds spent inside some methods of the bundled classes (the FMU runs in this
+    process): ``clock.seconds[name]``."""
 
-    def __init__(self, simulator_class):
-        self.seconds = 0.0
-        self.cls = simulator_class
+    def __init__(self, **methods):
+        self.methods = methods            # name -> (class, attribute)
+        self.seconds = {name: 0.0 for name in methods}
+        self.originals = {}
 
     def __enter__(self):
-        original = self.original = self.cls.advance
+        for name, (cls, attr) in self.methods.items():
+            original = self.originals[name] = getattr(cls, attr)
 
-        def timed(sim, *args, **kwargs):
-            t0 = time.perf_counter()
-            try:
-                return original(sim, *args, **kwargs)
-            finally:
-                self.seconds += time.perf_counter() - t0
+            def timed(*args, _original=original, _name=name, **kwargs):
+                t0 = time.perf_counter()
+                try:
+                    return _original(*args, **kwargs)
+                finally:
+                    self.seconds[_name] += time.perf_counter() - t0
 
-        self.cls.advance = timed
+            setattr(cls, attr, timed)
         return self
 
     def __exit__(self, *exc):
-        self.cls.advance = self.original
+        for name, (cls, attr) in self.methods.items():
+            setattr(cls, attr, self.originals[name])
 
 
 def through_fmu(fmu, config, times, positions, dt_max):
-    """Fairlead tension after every step, wall time in doStep+getReal, time in the solver."""
-    line = FmuInstance(fmu, config=config, dt_max=dt_max, input_timing="end_of_step")
+    """One run through fmpy (standard timing): fairlead tension after every step, wall time
+    of the steps (setReal, doStep, getReal), and the seconds inside the slave's callbacks
+    and inside the solver."""
+    line = FmuInstance(fmu, config=config, dt_max=dt_max)
+    bundled = fmu.package()
+    slave, engine = bundled.fmu.adapter.ChannelSlave, bundled.fmu.line.LineEngine
+    clock = MethodClock(solver=(engine, "advance"), do_step=(slave, "do_step"),
+                        get_real=(slave, "get_real"), set_real=(slave, "set_real"))
     try:
-        with SolverClock(fmu.package().dynamics.simulator.LineSimulator) as clock:
+        with clock:
             t0 = time.perf_counter()
             out = line.run(times, positions)
             wall = time.perf_counter() - t0
     finally:
         line.close()
-    return out[:, TENSION], wall, clock.seconds
+    inside = clock.seconds["do_step"] + clock.seconds["get_real"] + clock.seconds["set_real"]
+    return out[:, TENSION], wall, inside, clock.seconds["solver"]
 
 
 def best_of(fun, repeat: int) -> tuple[float, object]:
@@ -118,20 +130,22 @@ def main(argv=None) -> None:
         print(f"\n{args.config}, a = {args.amplitude:g} m, T = {args.period:g} s, "
               f"{args.duration:g} s simulated, dt_max {args.dt_max:g} s, best of {args.repeat}")
         print(f"{'step [s]':>8} {'doSteps':>8} {'direct RTF':>11} {'FMU RTF':>8} "
-              f"{'FMU overhead/doStep':>20} {'max |dT|/T':>11}")
+              f"{'slave glue/doStep':>18} {'fmpy+C/doStep':>14} {'max |dT|/T':>11}")
         for step in (0.01, 0.05, 0.1):
             times = step * np.arange(int(round(args.duration / step)) + 1)
             positions = fairlead_positions(surge, x0, times)
-            wall_d, ref = best_of(lambda: direct(args.config, times, positions, args.dt_max),
+            wall_d, ref = best_of(lambda: path_reference(args.config, times, positions,
+                                                         dt_max=args.dt_max)[1:, TENSION],
                                   args.repeat)
             runs = [through_fmu(fmu, args.config, times, positions, args.dt_max)
                     for _ in range(args.repeat)]
-            got, wall_f, _ = min(runs, key=lambda r: r[1])
-            overhead = min(w - s for _, w, s in runs)
+            got, wall_f, _, _ = min(runs, key=lambda r: r[1])
+            glue = min(inside - solver for _, _, inside, solver in runs)
+            outside = min(wall - inside for _, wall, inside, _ in runs)
             n = len(times) - 1
             print(f"{step:8.2f} {n:8d} {args.duration / wall_d:11.1f} "
-                  f"{args.duration / wall_f:8.1f} {overhead / n * 1e6:17.0f} us "
-                  f"{np.max(np.abs(got / ref - 1.0)):11.1e}")
+                  f"{args.duration / wall_f:8.1f} {glue / n * 1e6:15.0f} us "
+                  f"{outside / n * 1e6:11.0f} us {np.max(np.abs(got / ref - 1.0)):11.1e}")
 
     print("\nPeak fairlead tension [kN] over 12 s, 0.01 s internal steps (direct runs):")
     print(f"{'path':>7} {'0.1 s steps':>12} {'0.01 s steps':>13} {'difference':>11}")

@@ -375,11 +375,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(str(exc), 2)
     except ConvergenceError as exc:
         return _fail(str(exc) + _units_hint(args), 1)
-    except ArithmeticError as exc:          # numpy's LinAlgError, a singular Jacobian
-        return _fail(f"the solver failed: {exc}" + _units_hint(args), 1)
     except ImportError as exc:
         if exc.name != "matplotlib":
             raise
         return _fail(str(exc), 1)
     except OSError as exc:
         return _fail(str(exc), 1)
+    except Exception as exc:                # numpy's LinAlgError: a singular Jacobian
+        linalg = sys.modules.get("numpy.linalg")
+        if linalg is None or not isinstance(exc, (linalg.LinAlgError, ArithmeticError)):
+            raise
+        return _fail(f"the solver failed: {exc}" + _units_hint(args), 1)

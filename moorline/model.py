@@ -342,8 +342,6 @@ class LineModel(_ArrayValue):
     seabed : Seabed  contact used where ``soil`` is None.
     mesh : MeshSpec
     name, description : str
-    anchor_mid_water : bool  the anchor end may be above the mudline (a point held in the
-        water column); otherwise it must be at or below the mudline.
     """
 
     sections: tuple[Section, ...]
@@ -355,7 +353,6 @@ class LineModel(_ArrayValue):
     mesh: MeshSpec = field(default_factory=MeshSpec)
     name: str = ""
     description: str = ""
-    anchor_mid_water: bool = False
 
     def __post_init__(self) -> None:
         env = _check(self.environment, Environment, "environment")
@@ -380,16 +377,6 @@ class LineModel(_ArrayValue):
         if self.anchor[2] < mudline - 1e-9 and self.soil is None:
             raise ConfigError("anchor.position", self.anchor.tolist(),
                               f"z must be >= the mudline ({mudline:g} m) unless [soil] is given")
-        if not isinstance(self.anchor_mid_water, bool):
-            raise ConfigError("anchor.mid_water", self.anchor_mid_water, "must be true or false")
-        if self.anchor[2] >= 0.0:
-            raise ConfigError("anchor.position", self.anchor.tolist(),
-                              "z must be below the still water level (z = 0 m)")
-        if self.anchor[2] > mudline + 1e-9 and not self.anchor_mid_water:
-            raise ConfigError("anchor.position", self.anchor.tolist(),
-                              f"z is above the mudline ({mudline:g} m); a padeye is at or "
-                              f"below it; set [anchor] mid_water = true for a point held in "
-                              f"the water column")
 
     @property
     def length(self) -> float:

@@ -58,6 +58,9 @@ CASES = {
     "anchor in mid-water": (lambda p: ["static", config(
         p, "mid", "position = [0.0, 0.0, -310.0]", "position = [0.0, 0.0, -100.0]")], 2,
         "mid_water = true"),
+    "declared mid-water anchor that has no solution": (lambda p: ["static", config(
+        p, "mid_declared", "position = [0.0, 0.0, -310.0]",
+        "position = [0.0, 0.0, -100.0]\nmid_water = true")], 1, "the solver failed"),
     "stiffness in kN": (lambda p: ["static", kn_stiffness(p)], 1, "typed in kN?"),
 }
 

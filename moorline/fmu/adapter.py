@@ -77,7 +77,9 @@ class Engine(Protocol):
     ``Engine(params, model)``; then ``initialise(positions, time) -> result``,
     ``check_inputs(positions)`` (raises when the model cannot be driven there),
     ``advance(time, positions, velocities) -> result`` (C1 path from the present state),
-    ``time``, ``retime(time)``, ``get_state()``, ``set_state(state)``,
+    ``time``, ``retime(time)``, ``get_state()`` (a copy), ``set_state(state)``,
+    optionally ``checkpoint()`` (the present state, cheaply, before a step) and
+    ``restore(checkpoint)`` (after a failed step; without them get_state/set_state are used),
     ``state_to_bytes(state) -> bytes``, ``state_from_bytes(bytes) -> state``.
     Results are read by the channels' ``read`` functions.
     """
@@ -197,6 +199,9 @@ class ChannelSlave(Fmi2Slave):
             variability=Fmi2Variability.discrete, initial=Fmi2Initial.calculated,
             description="the last error or warning reported (empty when none)",
             getter=lambda: self._last_message))
+        self._reals = frozenset(vr for vr, v in self.vars.items() if type(v) is Real)
+        self._settable = frozenset(vr for vr in self._reals
+                                   if self.vars[vr].setter is not None)
 
     # ------------------------------------------------------------ FMI callbacks
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
@@ -233,12 +238,12 @@ class ChannelSlave(Fmi2Slave):
     # getters and setters: pythonfmu raises on a wrong value reference or type (fatal):
     # report an error instead and go on
     def get_real(self, vrs):
-        try:                               # the hot path: no per-call type dispatch
-            variables = [self.vars[vr] for vr in vrs]
-            if all(type(v) is Real for v in variables):
-                return [float(v.getter()) for v in variables]
-        except Exception:  # noqa: BLE001
-            pass
+        if self._reals.issuperset(vrs):    # the hot path: no per-call type dispatch
+            try:
+                variables = self.vars
+                return [float(variables[vr].getter()) for vr in vrs]
+            except Exception:  # noqa: BLE001
+                pass
         return self._guarded_get(super().get_real, vrs, math.nan)
 
     def get_string(self, vrs):
@@ -251,6 +256,14 @@ class ChannelSlave(Fmi2Slave):
         return self._guarded_get(super().get_boolean, vrs, False)
 
     def set_real(self, vrs, values):
+        if self._settable.issuperset(vrs):  # the hot path
+            try:
+                variables = self.vars
+                for vr, value in zip(vrs, values):
+                    variables[vr].setter(value)
+                return
+            except Exception:  # noqa: BLE001 - redone one by one, reporting the bad one
+                pass
         self._guarded_set(super().set_real, vrs, values)
 
     def set_string(self, vrs, values):
@@ -472,15 +485,17 @@ class ChannelSlave(Fmi2Slave):
         target, end_velocity, entries = self._history.step_end(t0, h, self._inputs,
                                                                velocities)
         t1 = t0 + h
-        saved = engine.get_state()
+        cheap = hasattr(engine, "checkpoint")
+        saved = engine.checkpoint() if cheap else engine.get_state()
+        restore = engine.restore if cheap else engine.set_state
         try:
             result = engine.advance(t1, target, end_velocity)
             outputs = self._channels.output_values(result)
         except (ValueError, RuntimeError, ArithmeticError, np.linalg.LinAlgError) as exc:
-            engine.set_state(saved)
+            restore(saved)
             return f"inputs {target.tolist()} at t = {t1!r} s: {exc}"
-        if not np.all(np.isfinite(outputs)):
-            engine.set_state(saved)
+        if not np.isfinite(outputs).all():
+            restore(saved)
             return f"inputs {target.tolist()} at t = {t1!r} s: the solution is not finite"
         self._history.commit(entries)
         self._outputs = outputs

@@ -26,6 +26,7 @@ def _attr(name):
     return lambda r: getattr(r, name)
 
 
+
 _AXES = "xyz"
 _GLOBAL = "(global axes; z = 0 at still water, z up)"
 
@@ -124,6 +125,19 @@ class LineEngine:
 
     def get_state(self):
         return self.sim.get_state()
+
+    def checkpoint(self):
+        """The present state, before a step. A LineSimulator's without a copy: its steps
+        replace the state object instead of changing it, and a failed one leaves it alone;
+        other simulators' (a subclass's) as a copy."""
+        present = getattr(self.sim, "state", None)
+        return present if present is not None else self.sim.get_state()
+
+    def restore(self, checkpoint) -> None:
+        """Back to a :meth:`checkpoint` after a failed step (nothing to do when the failed
+        step left the state object in place)."""
+        if getattr(self.sim, "state", None) is not checkpoint:
+            self.sim.set_state(checkpoint)
 
     def set_state(self, state):
         return self.sim.set_state(state)

@@ -37,24 +37,26 @@ SAME_TIME = 1e-12
 
 
 def _lagrange(times: Sequence[float], points: Sequence, t: float):
-    """Value and slope at ``t`` of the polynomial through the last (up to) three points."""
+    """Value and slope at ``t`` of the polynomial through the last (up to) three points
+    (plain floats per component: this runs once per communication step)."""
     ts = [float(v) for v in times[-HISTORY:]]
-    ps = [np.asarray(v, dtype=float) for v in points[-HISTORY:]]
+    ps = [[float(c) for c in v] for v in points[-HISTORY:]]
     if len(ts) != len(ps) or not ts:
         raise ValueError(f"{len(ts)} times but {len(ps)} points")
     if len(ts) == 1:
-        return ps[0].copy(), np.zeros_like(ps[0])
+        return np.array(ps[0]), np.zeros(len(ps[0]))
     if len(ts) == 2:
-        slope = (ps[1] - ps[0]) / (ts[1] - ts[0])
-        return ps[1] + slope * (t - ts[1]), slope
+        d = ts[1] - ts[0]
+        slope = [(b - a) / d for a, b in zip(*ps)]
+        return (np.array([b + s * (t - ts[1]) for b, s in zip(ps[1], slope)]),
+                np.array(slope))
     t0, t1, t2 = ts
-    value = (ps[0] * ((t - t1) * (t - t2)) / ((t0 - t1) * (t0 - t2))
-             + ps[1] * ((t - t0) * (t - t2)) / ((t1 - t0) * (t1 - t2))
-             + ps[2] * ((t - t0) * (t - t1)) / ((t2 - t0) * (t2 - t1)))
-    slope = (ps[0] * (2 * t - t1 - t2) / ((t0 - t1) * (t0 - t2))
-             + ps[1] * (2 * t - t0 - t2) / ((t1 - t0) * (t1 - t2))
-             + ps[2] * (2 * t - t0 - t1) / ((t2 - t0) * (t2 - t1)))
-    return value, slope
+    d0, d1, d2 = (t0 - t1) * (t0 - t2), (t1 - t0) * (t1 - t2), (t2 - t0) * (t2 - t1)
+    v0, v1, v2 = (t - t1) * (t - t2) / d0, (t - t0) * (t - t2) / d1, (t - t0) * (t - t1) / d2
+    s0, s1, s2 = (2 * t - t1 - t2) / d0, (2 * t - t0 - t2) / d1, (2 * t - t0 - t1) / d2
+    value = [a * v0 + b * v1 + c * v2 for a, b, c in zip(*ps)]
+    slope = [a * s0 + b * s1 + c * s2 for a, b, c in zip(*ps)]
+    return np.array(value), np.array(slope)
 
 
 def point_velocity(times: Sequence[float], points: Sequence) -> np.ndarray:

@@ -189,16 +189,39 @@ def model_from_dict(data: dict, *, default_name: str = "") -> LineModel:
         if key in top:
             optional[key] = cls(**_table(top[key], key, allowed))
     anchor = _table(top["anchor"], "anchor", _ANCHOR, _POINT)
+    _check_anchor_height(anchor, environment)
     return LineModel(
         sections=sections,
         anchor=anchor["position"],
-        anchor_mid_water=anchor.get("mid_water", False),
         fairlead=_table(top["fairlead"], "fairlead", _POINT, _POINT)["position"],
         environment=environment,
         name=_string(top, "", "name") or default_name,
         description=_string(top, "", "description"),
         **optional,
     )
+
+
+def _check_anchor_height(anchor: dict, environment) -> None:
+    """A config's anchor is a padeye at or below the mudline, unless ``mid_water = true``
+    declares a point held in the water column; above the still water level it is refused.
+    (Models built in code may place their ends anywhere below the water.)"""
+    mid_water = anchor.get("mid_water", False)
+    if not isinstance(mid_water, bool):
+        raise ConfigError("anchor.mid_water", mid_water, "must be true or false")
+    position = anchor["position"]
+    try:
+        z = float(position[2])
+    except (TypeError, ValueError, IndexError):
+        return                       # LineModel names the bad point itself
+    mudline = environment.mudline
+    if z >= 0.0:
+        raise ConfigError("anchor.position", position,
+                          "z must be below the still water level (z = 0 m)")
+    if z > mudline + 1e-9 and not mid_water:
+        raise ConfigError("anchor.position", position,
+                          f"z is above the mudline ({mudline:g} m); a padeye is at or below "
+                          f"it; set [anchor] mid_water = true for a point held in the water "
+                          f"column")
 
 
 def _dotted(where: str, key: str) -> str:
