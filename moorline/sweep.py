@@ -3,6 +3,8 @@ one tidy table.
 
 A sweep spec (TOML) gives a base case and the parameters to vary::
 
+    table = "cases.csv"           # optional, before the tables: explicit cases, a header
+                                  # of varied names, one case a row (times the grid below)
     [base]
     line = "xiong2016-A"          # a bundled case or a config file (relative to the spec)
     duration = 40.0               # [s]
@@ -16,10 +18,15 @@ A sweep spec (TOML) gives a base case and the parameters to vary::
     "soil.su_gradient" = [1000.0, 1450.0]      # any model field by its dotted path
     "sections[1].length" = [216.0, 218.0]
 
-A varied name is ``motion.<field>`` (``motion.heading`` [deg] turns a surge in the x-y
-plane), ``duration``, ``output_dt``, ``solver.<option>``, or a field of the line model:
-``environment.<field>``, ``soil.<field>``, ``seabed.<field>``, ``mesh.<field>``,
-``sections[i].<field>``. Every case is built, and so validated, before anything runs: an
+A motion is ``kind = "surge"`` (``amplitude`` [m], ``period`` [s], ``dof`` = "surge",
+"sway" or "heave", ``heading`` [deg] turning it in the x-y plane), ``kind = "harmonic"``
+(per-axis ``amplitude`` and ``phase``) or ``kind = "table"`` (``file``: a CSV time, x, y, z
+of :class:`~moorline.motions.MotionTable`, ``interpolation``, ``relative``); a folder of
+motion files is varied as ``"motion.file" = {folder = "motions", pattern = "*.csv"}``.
+
+A varied name is ``motion.<field>``, ``duration``, ``output_dt``, ``solver.<option>``,
+or a field of the line model: ``environment.<field>``, ``soil.<field>``,
+``seabed.<field>``, ``mesh.<field>``, ``sections[i].<field>``. Every case is built, and so validated, before anything runs: an
 error names the field and the value.
 
 :func:`run` sends each case to an executor (a ``concurrent.futures.Executor``: a Dask
@@ -53,7 +60,7 @@ from typing import Any, Callable, Iterable
 from .console import progress_bar
 from .errors import ConfigError
 from .model import LineModel
-from .motions import Harmonic, Surge
+from .motions import Harmonic, MotionTable, Surge
 from .runs import LoadCase, SolverOptions, run_case
 
 #: Statistics columns of the table, in order: (column, statistic channel, statistic).
@@ -70,7 +77,10 @@ WORK_COLUMNS = ("steps", "evaluations", "factorisations", "retried_steps")
 SOME_FAILED = 3
 
 _MOTIONS = {"surge": Surge, "harmonic": Harmonic}
+#: Directions of a surge-kind motion's ``dof`` (before its ``heading``).
+_DOFS = {"surge": (1.0, 0.0, 0.0), "sway": (0.0, 1.0, 0.0), "heave": (0.0, 0.0, 1.0)}
 _BASE_KEYS = ("line", "duration", "output_dt", "solver", "motion", "fairlead_path", "window")
+_SPEC_KEYS = ("base", "vary", "table")
 _MODEL_PARTS = ("environment", "soil", "seabed", "mesh")
 _SECTION = re.compile(r"sections\[(\d+)\]\.(\w+)$")
 
@@ -88,8 +98,32 @@ class SweepCase:
 
 
 # ------------------------------------------------------------------------------- the spec
-def _values(name: str, value) -> list:
-    """A list of values, or a range ``{from, to, count}`` (inclusive, evenly spaced)."""
+def _motion_files(name: str, value: dict, folder: Path) -> list:
+    """The motion files of ``{folder = "DIR", pattern = "*.csv"}`` (relative to the spec)."""
+    if name != "motion.file":
+        raise ConfigError(f"vary.{name}", value, "a folder of files varies motion.file only")
+    unknown = set(value) - {"folder", "pattern"}
+    if unknown:
+        raise ConfigError(f"vary.{name}.{sorted(unknown)[0]}", value[sorted(unknown)[0]],
+                          "unknown key; a folder is {folder = \"DIR\", pattern = \"*.csv\"}")
+    where, pattern = value["folder"], value.get("pattern", "*.csv")
+    if not isinstance(where, str) or not isinstance(pattern, str):
+        raise ConfigError(f"vary.{name}.folder", where, "folder and pattern must be strings")
+    if not (folder / where).is_dir():
+        raise ConfigError(f"vary.{name}.folder", where, "must be a folder (relative to the "
+                                                        "spec)")
+    found = sorted(p.relative_to(folder).as_posix() for p in (folder / where).glob(pattern)
+                   if p.is_file())
+    if not found:
+        raise ConfigError(f"vary.{name}.pattern", pattern, f"matches no file in {where}")
+    return found
+
+
+def _values(name: str, value, folder: Path = Path(".")) -> list:
+    """A list of values, a range ``{from, to, count}`` (inclusive, evenly spaced), or for
+    ``motion.file`` a folder ``{folder, pattern}`` (its matching files, sorted)."""
+    if isinstance(value, dict) and "folder" in value:
+        return _motion_files(name, value, folder)
     if isinstance(value, dict):
         if set(value) != {"from", "to", "count"}:
             raise ConfigError(f"vary.{name}", value, "a range is {from = A, to = B, count = N}")
@@ -137,34 +171,107 @@ def _with_model_field(model: LineModel, name: str, value) -> LineModel:
     return replace(model, **{part: replace(current, **{key: value})})
 
 
-def _motion(table: dict, where: str = "base.motion"):
+def _motion_table(options: dict, folder: Path, where: str) -> MotionTable:
+    """``kind = "table"``: a motion file (``file``, relative to the spec), with
+    ``interpolation`` and ``relative`` as :meth:`MotionTable.from_csv`."""
+    allowed = ("file", "interpolation", "relative")
+    for key in options:
+        if key not in allowed:
+            raise ConfigError(f"{where}.{key}", options[key],
+                              f"unknown table field; allowed: {', '.join(allowed)}")
+    file = options.get("file")
+    if not isinstance(file, str):
+        raise ConfigError(f"{where}.file", file, "required: a CSV file time, x, y, z")
+    if not (folder / file).is_file():
+        raise ConfigError(f"{where}.file", file, "must be a file (relative to the spec)")
+    return MotionTable.from_csv(folder / file,       # its errors name motion.<field>
+                                interpolation=options.get("interpolation", "linear"),
+                                relative=options.get("relative", False))
+
+
+def _motion(table: dict, where: str = "base.motion", folder: Path = Path(".")):
     if not isinstance(table, dict):
-        raise ConfigError(where, table, "must be a table with kind = \"surge\" or \"harmonic\"")
+        raise ConfigError(where, table, "must be a table with kind = \"surge\", "
+                                        "\"harmonic\" or \"table\"")
     options = dict(table)
     kind = options.pop("kind", "surge")
+    if kind == "table":
+        return _motion_table(options, folder, where)
     heading = options.pop("heading", None)
+    dof = options.pop("dof", None)
     if kind not in _MOTIONS:
-        raise ConfigError(f"{where}.kind", kind, f"must be one of {', '.join(_MOTIONS)}")
+        raise ConfigError(f"{where}.kind", kind,
+                          f"must be one of {', '.join(_MOTIONS)}, table")
+    if dof is not None:
+        if kind != "surge":
+            raise ConfigError(f"{where}.dof", dof, "only a surge-kind motion has a dof "
+                                                   "(a harmonic sets each axis' amplitude)")
+        if dof not in _DOFS:
+            raise ConfigError(f"{where}.dof", dof, f"must be one of {', '.join(_DOFS)}")
+        options["direction"] = _DOFS[dof]
     cls = _MOTIONS[kind]
     known = {f.name for f in fields(cls)}
     for key in options:
         if key not in known:
             raise ConfigError(f"{where}.{key}", options[key],
                               f"unknown {kind} field; allowed: {', '.join(sorted(known))}"
-                              + (", heading" if kind == "surge" else ""))
+                              + (", heading, dof" if kind == "surge" else ""))
     if heading is not None:
         if kind != "surge":
             raise ConfigError(f"{where}.heading", heading, "only a surge has a heading")
         if isinstance(heading, bool) or not isinstance(heading, (int, float)):
             raise ConfigError(f"{where}.heading", heading, "must be a number of degrees")
-        rad = math.radians(heading)
-        options["direction"] = (math.cos(rad), math.sin(rad), 0.0)
+        if dof == "heave":
+            raise ConfigError(f"{where}.heading", heading, "a heave has no heading")
+        x, y, _ = _DOFS[dof or "surge"]
+        c, s = math.cos(math.radians(heading)), math.sin(math.radians(heading))
+        options["direction"] = (c * x - s * y, s * x + c * y, 0.0)
     try:
         return cls(**options)
     except TypeError as exc:
         raise ConfigError(where, table, str(exc)) from None
     except ConfigError as exc:
         raise exc.within(where) from None
+
+
+def _cell(text: str):
+    """A value of a case table's cell: an integer, a number, true/false, or the text."""
+    text = text.strip()
+    if text.lower() in ("true", "false"):
+        return text.lower() == "true"
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def _table(name, folder: Path) -> list[tuple[str, tuple[tuple[str, Any], ...]]]:
+    """The rows of an explicit case table (CSV: a header of varied names, one case a row),
+    each as (where, ((name, value), ...))."""
+    if not isinstance(name, str):
+        raise ConfigError("table", name, "must be a CSV file of cases (relative to the spec)")
+    path = folder / name
+    try:
+        with open(path, newline="", encoding="utf-8") as fh:
+            lines = [row for row in csv.reader(fh) if any(cell.strip() for cell in row)]
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError("table", name, f"a readable CSV file of cases ({exc})") from None
+    if len(lines) < 2:
+        raise ConfigError("table", name, "must have a header of varied names and one case "
+                                         "a row")
+    header = [cell.strip() for cell in lines[0]]
+    if any(not h for h in header) or len(set(header)) != len(header):
+        raise ConfigError(f"{name}:1", ",".join(lines[0]), "the header needs distinct, "
+                                                           "non-empty names")
+    rows = []
+    for number, cells in enumerate(lines[1:], start=2):
+        if len(cells) != len(header):
+            raise ConfigError(f"{name}:{number}", ",".join(cells),
+                              f"must have {len(header)} values ({', '.join(header)})")
+        rows.append((f"{name}:{number}", tuple(zip(header, map(_cell, cells)))))
+    return rows
 
 
 def cases_from_spec(spec: dict, folder: Path = Path(".")) -> list[SweepCase]:
@@ -177,8 +284,9 @@ def cases_from_spec(spec: dict, folder: Path = Path(".")) -> list[SweepCase]:
     from .io.config import load_config
 
     for key in spec:
-        if key not in ("base", "vary"):
-            raise ConfigError(key, spec[key], "unknown key; a spec has [base] and [vary]")
+        if key not in _SPEC_KEYS:
+            raise ConfigError(key, spec[key], "unknown key; a spec has [base], [vary] and "
+                                              "table = \"cases.csv\"")
     base = spec.get("base")
     if not isinstance(base, dict):
         raise ConfigError("base", base, "required: a table with line, duration and motion")
@@ -198,37 +306,54 @@ def cases_from_spec(spec: dict, folder: Path = Path(".")) -> list[SweepCase]:
     vary = spec.get("vary", {})
     if not isinstance(vary, dict):
         raise ConfigError("vary", vary, "must be a table of dotted names and value lists")
-    grid = {name: _values(name, value) for name, value in vary.items()}
+    grid = {name: _values(name, value, folder) for name, value in vary.items()}
+    table = _table(spec["table"], folder) if "table" in spec else [("", ())]
+    for name, _ in table[0][1]:
+        if name in grid:
+            raise ConfigError(f"vary.{name}", vary[name], f"also a column of {spec['table']}; "
+                                                          "vary it in one place")
     solver = base.get("solver", {})
     if not isinstance(solver, dict):
         raise ConfigError("base.solver", solver, "must be a table of solver options")
     cases = []
-    for combination in itertools.product(*grid.values()):
-        varied = tuple(zip(grid, combination))
-        case_model, motion = model, dict(base["motion"]) if isinstance(base["motion"], dict) \
-            else base["motion"]
-        options = dict(base)
-        solver_options = dict(solver)
-        for name, value in varied:
-            if name.startswith("motion."):
-                if not isinstance(motion, dict):
-                    raise ConfigError("base.motion", motion, "must be a table")
-                motion[name[len("motion."):]] = value
-            elif name.startswith("solver."):
-                solver_options[name[len("solver."):]] = value
-            elif name in ("duration", "output_dt", "window"):
-                options[name] = value
-            else:
-                case_model = _with_model_field(case_model, name, value)
-        try:
-            solver_value = SolverOptions(**solver_options)
-        except TypeError as exc:
-            raise ConfigError("base.solver", solver_options, str(exc)) from None
-        kwargs = {k: options[k] for k in ("output_dt", "fairlead_path", "window") if k in options}
-        case = LoadCase(line=case_model, motion=_motion(motion), duration=options["duration"],
-                        solver=solver_value, **kwargs)
-        cases.append(SweepCase(case, varied))
+    for where, row in table:
+        for combination in itertools.product(*grid.values()):
+            varied = row + tuple(zip(grid, combination))
+            try:
+                case = _case(model, base, solver, varied, folder)
+            except ConfigError as exc:
+                if not where:
+                    raise
+                raise ConfigError(exc.field, exc.value, f"{exc.allowed} (case {where})") \
+                    from None
+            cases.append(SweepCase(case, varied))
     return cases
+
+
+def _case(model: LineModel, base: dict, solver: dict, varied: tuple, folder: Path) -> LoadCase:
+    """The load case of ``base`` with the ``varied`` (name, value) pairs set."""
+    case_model = model
+    motion = dict(base["motion"]) if isinstance(base["motion"], dict) else base["motion"]
+    options = dict(base)
+    solver_options = dict(solver)
+    for name, value in varied:
+        if name.startswith("motion."):
+            if not isinstance(motion, dict):
+                raise ConfigError("base.motion", motion, "must be a table")
+            motion[name[len("motion."):]] = value
+        elif name.startswith("solver."):
+            solver_options[name[len("solver."):]] = value
+        elif name in ("duration", "output_dt", "window"):
+            options[name] = value
+        else:
+            case_model = _with_model_field(case_model, name, value)
+    try:
+        solver_value = SolverOptions(**solver_options)
+    except TypeError as exc:
+        raise ConfigError("base.solver", solver_options, str(exc)) from None
+    kwargs = {k: options[k] for k in ("output_dt", "fairlead_path", "window") if k in options}
+    return LoadCase(line=case_model, motion=_motion(motion, folder=folder),
+                    duration=options["duration"], solver=solver_value, **kwargs)
 
 
 def load_spec(path: str | Path) -> list[SweepCase]:

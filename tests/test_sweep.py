@@ -209,3 +209,55 @@ def test_the_table_has_embedded_length_and_utilisation(tmp_path):
     parquet = pyarrow.parquet.read_table(tmp_path / "o" / "results.parquet").to_pylist()
     assert [r["utilisation_max"] for r in parquet] == [r["utilisation_max"] for r in rows]
     assert list(parquet[0]) == list(table[0])
+
+
+def test_a_case_table_motion_files_dof_and_section_fields(tmp_path):
+    """An explicit CSV of cases times the grid, a folder of motion files, a sway/heave dof
+    and ``sections[1].length``: each reaches the case it names."""
+    (tmp_path / "motions").mkdir()
+    for k, amplitude in enumerate((1.0, 2.0)):
+        (tmp_path / "motions" / f"m{k}.csv").write_text(
+            "time,x,y,z\n0,0,0,0\n2.5,%g,0,0\n5,0,0,0\n7.5,0,0,0\n10,0,0,0\n" % amplitude)
+    (tmp_path / "cases.csv").write_text("sections[1].length,motion.interpolation\n"
+                                        "216.0,linear\n218.5,cubic\n")
+    spec = {"table": "cases.csv",
+            "base": {"line": "xiong2016-A", "duration": 10.0,
+                     "motion": {"kind": "table", "relative": True, "file": "motions/m0.csv"}},
+            "vary": {"motion.file": {"folder": "motions"}}}
+    cases = cases_from_spec(spec, tmp_path)
+    assert [dict(c.varied) for c in cases] == [
+        {"sections[1].length": length, "motion.interpolation": way, "motion.file": file}
+        for length, way in ((216.0, "linear"), (218.5, "cubic"))
+        for file in ("motions/m0.csv", "motions/m1.csv")]
+    assert [c.case.model().sections[1].length for c in cases] == [216.0, 216.0, 218.5, 218.5]
+    assert cases[3].case.motion.interpolation == "cubic"
+    assert cases[3].case.motion.positions[1][0] == 2.0 and cases[3].case.motion.relative
+    assert len({c.case_id for c in cases}) == 4
+    surge = {"kind": "surge", "amplitude": 1.0, "period": 10.0}
+    base = {"line": "xiong2016-A", "duration": 10.0, "motion": surge}
+    turned = cases_from_spec({"base": base, "vary": {"motion.dof": ["sway"],
+                                                     "motion.heading": [90.0]}}, tmp_path)
+    assert turned[0].case.motion.direction == pytest.approx((-1.0, 0.0, 0.0), abs=1e-15)
+    heave = cases_from_spec({"base": base, "vary": {"motion.dof": ["heave"]}}, tmp_path)
+    assert heave[0].case.motion.direction == (0.0, 0.0, 1.0)
+
+
+@pytest.mark.parametrize("spec, field, value", [
+    ({"table": "nope.csv"}, "table", "nope.csv"),
+    ({"table": "bad.csv"}, "soil.su_gradnt", 2.0),
+    ({"vary": {"motion.file": {"folder": "nowhere"}}}, "vary.motion.file.folder", "nowhere"),
+    ({"vary": {"motion.dof": ["roll"]}}, "base.motion.dof", "roll"),
+    ({"vary": {"motion.dof": ["heave"], "motion.heading": [10.0]}}, "base.motion.heading",
+     10.0),
+    ({"vary": {"soil.su_gradient": {"folder": "."}}}, "vary.soil.su_gradient",
+     {"folder": "."}),
+])
+def test_table_and_motion_errors_name_the_field_and_value(tmp_path, spec, field, value):
+    (tmp_path / "bad.csv").write_text("motion.amplitude,soil.su_gradnt\n1.0,2.0\n2.0,3.0\n")
+    data = {"base": {"line": "xiong2016-A", "duration": 10.0,
+                     "motion": {"kind": "surge", "amplitude": 1.0, "period": 10.0}}, **spec}
+    with pytest.raises(ConfigError) as info:
+        cases_from_spec(data, tmp_path)
+    assert (info.value.field, info.value.value) == (field, value)
+    if spec.get("table") == "bad.csv":
+        assert "(case bad.csv:2)" in str(info.value)
