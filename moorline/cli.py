@@ -254,6 +254,16 @@ def _cmd_export_moordyn(args: argparse.Namespace) -> int:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from .sweep import main as sweep
 
+    if args.spec == "report":                  # moorline sweep report DIR
+        from .sweep_report import main as report
+
+        if args.folder is None:
+            raise ConfigError("DIR", None, "moorline sweep report DIR: the sweep's --out")
+        return report(args.folder, args.plot)
+    if args.folder is not None:
+        raise ConfigError("sweep", args.folder, "one spec: moorline sweep SPEC --out DIR")
+    if args.out is None:
+        raise ConfigError("--out", None, "required: the folder of the sweep's results")
     return sweep(args.spec, args.out, workers=args.workers, scheduler=args.scheduler,
                  resume=args.resume)
 
@@ -338,9 +348,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     sweep = commands.add_parser("sweep", help="run a load-case sweep (TOML spec) on worker "
                                               "processes; resumable; one results table")
-    sweep.add_argument("spec", metavar="SPEC.toml", help="the sweep spec (moorline/sweep.py)")
-    sweep.add_argument("--out", required=True, metavar="DIR",
-                       help="folder for cases/*.json and results.csv")
+    sweep.add_argument("spec", metavar="SPEC.toml", help="the sweep spec (moorline/sweep.py), "
+                       "or 'report' to draw and list the worst cases of a finished sweep")
+    sweep.add_argument("folder", nargs="?", metavar="DIR", help="with 'report': the --out "
+                       "folder of a sweep")
+    sweep.add_argument("--out", metavar="DIR", help="folder for cases/*.json and results.csv")
+    sweep.add_argument("--plot", metavar="FILE.png", help="with 'report': the figure "
+                       "(default DIR/report.png)")
     where = sweep.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, default=None, metavar="N",
                        help="local Dask worker processes (default one per core; 0: run the "

@@ -261,3 +261,32 @@ def test_table_and_motion_errors_name_the_field_and_value(tmp_path, spec, field,
     assert (info.value.field, info.value.value) == (field, value)
     if spec.get("table") == "bad.csv":
         assert "(case bad.csv:2)" in str(info.value)
+
+
+def test_sweep_report_draws_the_extremes_and_lists_the_worst_cases(tmp_path, capsys):
+    """``moorline sweep report DIR`` on a finished 6-case sweep (one failed): the worst case
+    printed first is the one of the largest max fairlead tension in results.csv, the failure
+    is listed, and a PNG is drawn."""
+    pytest.importorskip("matplotlib")
+    path = spec_file(tmp_path, duration=6.0, amplitudes="[0.5, 1.0, 400.0]")
+    out = tmp_path / "out"
+    assert cli.main(["sweep", str(path), "--out", str(out), "--workers", "0"]) == 3
+    capsys.readouterr()
+    assert cli.main(["sweep", "report", str(out)]) == 0
+    printed = capsys.readouterr().out.splitlines()
+    table = [r for r in csv.DictReader((out / "results.csv").open()) if r["status"] == "ok"]
+    worst = max(table, key=lambda r: float(r["fairlead_tension_max"]))
+    assert printed[0].startswith("6 cases, 2 failed")
+    assert printed[1].split()[0] == worst["case_id"]
+    assert f"{float(worst['fairlead_tension_max']) / 1e3:.1f} kN" in printed[1]
+    assert sum(line.strip().startswith("failed ") for line in printed) == 2
+    png = (out / "report.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
+
+
+def test_sweep_report_of_a_folder_without_a_table_exits_2(tmp_path, capsys):
+    assert cli.main(["sweep", "report", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "results.csv" in err[0]
+    assert cli.main(["sweep", str(tmp_path / "spec.toml")]) == 2
+    assert "--out" in capsys.readouterr().err
