@@ -4,8 +4,6 @@ test (:func:`moorline.newton.damped_step`), its length capped, the damping carri
 (grown fourfold) from the last step."""
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from ..newton import MIN_DAMPING
@@ -13,7 +11,7 @@ from .jit import kernel
 from .layout import HEAVIEST
 from .loads import static_loads
 from .lu import factor, solve
-from .step import _floor, _force_scale, _largest, _norm
+from .step import _capped, _floor, _force_scale, _largest, _norm
 
 CONVERGED, NOT_CONVERGED, SINGULAR = 0, 1, 2
 
@@ -68,17 +66,7 @@ def solve_static(y, tolerance, max_iterations, max_step, seg, node, par, cz, cve
             for p in range(3):
                 rhs[i, p] = -force[i + 1, p]
         solve(lower, lu, piv, w, rhs, step)
-        longest = 0.0
-        for i in range(m):
-            rn = math.sqrt(step[i, 0] ** 2 + step[i, 1] ** 2 + step[i, 2] ** 2)
-            if rn > longest:
-                longest = rn
-        if longest > max_step:
-            scale = max_step / longest
-            for i in range(m):
-                for p in range(3):
-                    step[i, p] *= scale
-        size = _norm(step)
+        size = _capped(step, max_step)
         base[:, :] = y
         lam = min(1.0, 4.0 * damping)
         while True:

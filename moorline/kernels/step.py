@@ -59,6 +59,23 @@ def _norm(x):
 
 
 @kernel
+def _capped(step, max_step):
+    """Scale the Newton correction ``step`` (m, 3) so that no node moves more than
+    ``max_step`` [m] (as :func:`moorline.newton.damped_step`); return its norm after."""
+    longest = 0.0
+    for i in range(step.shape[0]):
+        rn = math.sqrt(step[i, 0] ** 2 + step[i, 1] ** 2 + step[i, 2] ** 2)
+        if rn > longest:
+            longest = rn
+    if longest > max_step:
+        scale = max_step / longest
+        for i in range(step.shape[0]):
+            for p in range(3):
+                step[i, p] *= scale
+    return _norm(step)
+
+
+@kernel
 def newton_step(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
                 seg, node, par, cz, cvel,
                 y1, v1, a1, soil1, node_force, tension, fraction):
@@ -184,17 +201,7 @@ def newton_step(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
                 for p in range(3):
                     rhs[i, p] = -res[i, p]
             solve(j_l, lu, piv, w, rhs, step)
-            longest = 0.0
-            for i in range(m):
-                rn = math.sqrt(step[i, 0] ** 2 + step[i, 1] ** 2 + step[i, 2] ** 2)
-                if rn > longest:
-                    longest = rn
-            if longest > max_step:
-                scale = max_step / longest
-                for i in range(m):
-                    for p in range(3):
-                        step[i, p] *= scale
-            size = _norm(step)
+            size = _capped(step, max_step)
             for i in range(n):
                 for p in range(3):
                     y_base[i, p] = y_it[i, p]
