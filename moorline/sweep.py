@@ -38,7 +38,8 @@ At the end ``DIR/results.csv`` (and ``results.parquet`` when pyarrow is installe
 row per case: its id, the varied parameters, the status, the statistics of the last window
 (max/min/mean fairlead and anchor tension [N], TDP x range [m], max/min/mean embedded
 length [m], the largest utilisation: section tension over its ``breaking_load``, empty
-when no section has one), the solver's work and the wall time [s].
+when no section has one), the solver's work, the wall time of the time loop [s] and the
+worker's time for the whole case, statics and model included (``case_time`` [s]).
 
 Needs the optional ``dask[distributed]`` (``pip install moorline[sweep]``) unless an
 executor is given.
@@ -52,6 +53,7 @@ import math
 import os
 import re
 import sys
+import time
 from concurrent.futures import Executor, ThreadPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
@@ -372,11 +374,13 @@ def load_spec(path: str | Path) -> list[SweepCase]:
 def run_one(case: LoadCase) -> dict:
     """Run one case on a worker: the row of the table (never raises for a case's failure)."""
     row: dict[str, Any] = {"case_id": case.case_id}
+    t0 = time.perf_counter()
     try:
         result = run_case(case)
     except Exception as exc:            # noqa: BLE001 - a failed case is a row, not a crash
         return {**row, "status": "failed", "error": type(exc).__name__,
-                "message": " ".join(str(exc).split()), "wall_time": None}
+                "message": " ".join(str(exc).split()), "wall_time": None,
+                "case_time": time.perf_counter() - t0}
     stats = result.statistics or {}
     row.update({"status": "ok" if result.ok else "failed",
                 "error": "" if result.ok else type(result.failure).__name__,
@@ -387,6 +391,7 @@ def run_one(case: LoadCase) -> dict:
         row[column] = stats.get(channel, {}).get(stat)
     row.update({k: v for k, v in asdict(result.solver).items() if k in WORK_COLUMNS})
     row["wall_time"] = result.series.wall_time
+    row["case_time"] = time.perf_counter() - t0
     return row
 
 
@@ -405,7 +410,7 @@ def _local_executor(workers: int | None):
         raise ConfigError("workers", workers, "running a sweep needs dask[distributed]: "
                                               "pip install 'moorline[sweep]'") from None
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                           processes=True, dashboard_address=None)
+                           processes=True, dashboard_address=":0")   # any free port: no clash
     client = Client(cluster)
     return client, cluster
 
@@ -471,7 +476,7 @@ def write_table(rows: list[dict], cases: list[SweepCase], out: Path) -> None:
     status, statistics, solver work, wall time."""
     names = [name for name, _ in cases[0].varied] if cases else []
     header = ["case_id", *names, "status", "error", "message",
-              *(c for c, _, _ in STAT_COLUMNS), *WORK_COLUMNS, "wall_time"]
+              *(c for c, _, _ in STAT_COLUMNS), *WORK_COLUMNS, "wall_time", "case_time"]
     table = [{"case_id": row["case_id"], **{n: row["parameters"][n] for n in names},
               **{k: row.get(k) for k in header if k not in names and k != "case_id"}}
              for row in rows]

@@ -189,6 +189,7 @@ def test_the_table_has_embedded_length_and_utilisation(tmp_path):
     assert static > 1.0
     for row in rows:
         assert row["status"] == "ok"
+        assert row["case_time"] > row["wall_time"] > 0.0      # the statics are outside the loop
         for stat in ("max", "min", "mean"):
             assert row[f"embedded_length_{stat}"] == pytest.approx(static, rel=1e-4)
     assert rows[0]["utilisation_max"] == pytest.approx(2 * rows[1]["utilisation_max"],
