@@ -73,7 +73,14 @@ class MotionPath:
     origin: tuple[float, float, float]
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        return self.motion.at(t, np.asarray(self.origin, dtype=float))
+        return self.motion.at(t, self._origin)
+
+    @cached_property
+    def _origin(self) -> np.ndarray:
+        """``origin`` as a read-only array (made once: a path is called every step)."""
+        origin = np.asarray(self.origin, dtype=float)
+        origin.flags.writeable = False
+        return origin
 
 
 class _Motion:
@@ -134,10 +141,17 @@ class Surge(_Motion):
         """r and its first two time derivatives."""
         return smooth_ramp(t, self.ramp_periods * self.period)
 
-    def at(self, t: float, origin: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Position, velocity and acceleration at ``t`` [s], exact."""
+    @cached_property
+    def _unit(self) -> np.ndarray:
+        """e normalised, read-only (made once: :meth:`at` runs every step)."""
         e = np.asarray(self.direction, dtype=float)
         e = e / np.linalg.norm(e)
+        e.flags.writeable = False
+        return e
+
+    def at(self, t: float, origin: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Position, velocity and acceleration at ``t`` [s], exact."""
+        e = self._unit
         x, v, acc = _sine(self.amplitude, 2 * np.pi / self.period, 0.0, t, self.ramp(t))
         return origin + x * e, v * e, acc * e
 

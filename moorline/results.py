@@ -1,6 +1,7 @@
 """What a solution reports: end reactions, touchdown point, embedded length (docs/reference.md)."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, fields
 
 import numpy as np
@@ -61,17 +62,17 @@ class LineResult:
     @property
     def fairlead_tension(self) -> float:
         """[N]"""
-        return float(np.linalg.norm(self.fairlead_force))
+        return _magnitude(self.fairlead_force)
 
     @property
     def anchor_tension(self) -> float:
         """[N]"""
-        return float(np.linalg.norm(self.anchor_force))
+        return _magnitude(self.anchor_force)
 
     @property
     def tdp_tension(self) -> float:
         """[N]"""
-        return float(np.linalg.norm(self.tdp_force))
+        return _magnitude(self.tdp_force)
 
     def to_dict(self) -> dict:
         """JSON-ready summary in SI units."""
@@ -96,6 +97,13 @@ class LineResult:
         return out
 
 
+def _magnitude(vector) -> float:
+    """Euclidean norm: the same sqrt of the same dot product as ``np.linalg.norm``, without
+    its overhead (the tensions are read after every step)."""
+    v = np.asarray(vector, dtype=float).ravel()
+    return math.sqrt(v.dot(v))
+
+
 def _last_crossing(z: np.ndarray, mudline: float) -> int | None:
     """Index j of the last segment with z[j] <= mudline < z[j + 1] (None when none)."""
     zs = z.tolist()             # one conversion, then float compares (the hot path)
@@ -105,12 +113,19 @@ def _last_crossing(z: np.ndarray, mudline: float) -> int | None:
     return None
 
 
-def _interpolated(positions: np.ndarray, rows: np.ndarray, j: int, mudline: float):
+def _interpolated(positions: np.ndarray, rows, j: int, mudline: float):
     """TDP position and ``rows[0]`` to ``rows[1]`` (the values at nodes j, j + 1)
     interpolated linearly to the mudline crossing of segment j."""
     z0, z1 = float(positions[j, 2]), float(positions[j + 1, 2])
     t = (mudline - z0) / (z1 - z0)
-    return ((1 - t) * positions[j] + t * positions[j + 1], (1 - t) * rows[0] + t * rows[1])
+    return _blend(t, positions[j], positions[j + 1]), _blend(t, rows[0], rows[1])
+
+
+def _blend(t: float, a, b) -> np.ndarray:
+    """``(1 - t) a + t b`` of two 3-vectors, component by component in Python floats (the
+    same IEEE arithmetic as the numpy expression, without its per-call overhead)."""
+    s = 1 - t
+    return np.array([s * x + t * y for x, y in zip(a.tolist(), b.tolist())])
 
 
 def touchdown(positions: np.ndarray, node_tension: np.ndarray,
@@ -173,8 +188,9 @@ def _derived(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarray,
             return node_force[0]
         if k == last:
             return -node_force[-1]
-        return 0.5 * (tension[k - 1] * (delta[k - 1] / length[k - 1])
-                      + tension[k] * (delta[k] / length[k]))
+        (ta, tb), (la, lb) = tension[k - 1:k + 1].tolist(), length[k - 1:k + 1].tolist()
+        return np.array([0.5 * (ta * (da / la) + tb * (db / lb))
+                         for da, db in zip(delta[k - 1].tolist(), delta[k].tolist())])
 
     j = _last_crossing(positions[:, 2], mudline)
     if j is None:

@@ -70,16 +70,25 @@ class _FairleadPaths:
 
     def __init__(self, path, points: np.ndarray, order: str):
         self._path, self._points, self._order = path, points, order
-        self._time, self._motion = None, None
+        self._time, self._pose, self._motion = None, None, None
+
+    def pose(self, t: float):
+        """``path(t)``: the pose, its rate and acceleration."""
+        if t != self._time:
+            pose = self._path(t)
+            motion = body_point_motion(*pose, self._points, self._order)
+            self._time, self._pose, self._motion = t, pose, motion
+        return self._pose
 
     def motion(self, t: float):
-        if t != self._time:
-            self._time, self._motion = t, body_point_motion(*self._path(t), self._points,
-                                                            self._order)
+        self.pose(t)
         return self._motion
 
     def of_line(self, i: int):
-        return lambda t: tuple(m[i] for m in self.motion(t))
+        def path(t: float):
+            position, velocity, acceleration = self.motion(t)
+            return position[i], velocity[i], acceleration[i]
+        return path
 
 
 class SystemSimulator:
@@ -199,7 +208,7 @@ class SystemSimulator:
         except BaseException:
             self.set_state(saved)
             raise
-        pose, rate, _ = path(time)
+        pose, rate, _ = paths.pose(time)
         return self._finish(time, np.asarray(pose, float), np.asarray(rate, float), results)
 
     # ---------------------------------------------------------------- internals
