@@ -128,19 +128,37 @@ def load_config(source: str | Path) -> LineModel:
         if bundled.is_file():
             text = bundled.read_text(encoding="utf-8")
             return model_from_dict(_parse(text, name), default_name=name)
-    path = Path(source)
-    if not path.is_file():
-        known = ", ".join(case for case, _ in bundled_cases())
-        raise ConfigError("config", name,
-                          f"a bundled case name ({known}) or an existing .toml/.dat file")
-    if path.suffix.lower() in _MOORDYN_SUFFIXES:
+    path = config_file(source, "a bundled case name", bundled_cases())
+    if is_moordyn_deck(path):
         from .moordyn import read_moordyn
         return read_moordyn(path)
+    return model_from_dict(_parse(config_text(path, name), name), default_name=path.stem)
+
+
+def config_file(source: str | Path, bundled_kind: str,
+                bundled: list[tuple[str, str]]) -> Path:
+    """``source`` as an existing file; else a ConfigError on ``config`` that lists the
+    ``bundled`` (name, description) pairs as the allowed names."""
+    path = Path(source)
+    if not path.is_file():
+        known = ", ".join(case for case, _ in bundled)
+        raise ConfigError("config", str(source),
+                          f"{bundled_kind} ({known}) or an existing .toml/.dat file")
+    return path
+
+
+def is_moordyn_deck(path: Path) -> bool:
+    """Whether ``path`` is read as a MoorDyn input file (by its suffix)."""
+    return path.suffix.lower() in _MOORDYN_SUFFIXES
+
+
+def config_text(path: Path, name: str) -> str:
+    """The text of a TOML config file; a ConfigError on ``config`` = ``name`` if it is not
+    UTF-8."""
     try:
-        text = path.read_text(encoding="utf-8")
+        return path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
         raise ConfigError("config", name, f"not a UTF-8 text file: {exc}") from None
-    return model_from_dict(_parse(text, name), default_name=path.stem)
 
 
 def _parse(text: str, name: str) -> dict:

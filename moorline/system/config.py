@@ -47,7 +47,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError
-from ..io.config import _parse, _string, _table, load_config, model_from_dict
+from ..io.config import (_parse, _string, _table, config_file, config_text, is_moordyn_deck,
+                         load_config, model_from_dict)
 from ..model import LineModel
 from .kinematics import body_points, check_order, check_pose
 from .model import MooringSystem
@@ -58,7 +59,6 @@ _PATTERN = ("n", "headings_deg", "first_heading_deg", "fairlead_radius", "fairle
 _PATTERN_REQUIRED = ("fairlead_radius", "fairlead_z", "anchor_radius")
 _LINE_TABLES = ("name", "description", "environment", "soil", "seabed", "mesh", "sections")
 _LISTED = ("fairlead", "anchor", "case", *_LINE_TABLES)
-_MOORDYN_SUFFIXES = (".dat", ".txt")
 
 
 def _systems_folder():
@@ -96,19 +96,12 @@ def load_system(source: str | Path) -> MooringSystem:
                         return read_system_moordyn(path)
                 data = _parse(bundled.read_text(encoding="utf-8"), name)
                 return system_from_dict(data, default_name=name)
-    path = Path(source)
-    if not path.is_file():
-        known = ", ".join(case for case, _ in bundled_systems())
-        raise ConfigError("config", name,
-                          f"a bundled system ({known}) or an existing .toml/.dat file")
-    if path.suffix.lower() in _MOORDYN_SUFFIXES:
+    path = config_file(source, "a bundled system", bundled_systems())
+    if is_moordyn_deck(path):
         from .moordyn_deck import read_system_moordyn
         return read_system_moordyn(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise ConfigError("config", name, f"not a UTF-8 text file: {exc}") from None
-    return system_from_dict(_parse(text, name), default_name=path.stem, folder=path.parent)
+    return system_from_dict(_parse(config_text(path, name), name), default_name=path.stem,
+                            folder=path.parent)
 
 
 class _as_path:
