@@ -1,18 +1,31 @@
 """FMU timings: real-time factor of MooringLine.fmu driven by fmpy (standard input timing)
 against the same computation made directly (``moorline.fmu.host.path_reference``: same
-steps, same input path), and the cost of one doStep besides the solver, split into the
-slave's own Python glue (its setReal, doStep and getReal callbacks minus the solver) and
-the rest (fmpy's ctypes calls and pythonfmu's C layer); then why the FMU's path is C1: the peak tension at 0.1 s and 0.01 s communication
-steps with a piecewise-linear and with the C1 path (direct runs, 0.01 s internal steps).
+steps, same input path), and what one doStep costs, split into
 
-Run: python benchmarks/bench_fmu.py [--config xiong2016-A] [--duration 20]
-(figures are ratios within this one run; the FMU is built into a temporary folder). The
-internal step is the solver's default unless ``--dt-max`` says otherwise; the path
-comparison uses 0.01 s internal steps on purpose, so that only the path differs.
+- the **floor**: the same master loop over a pythonfmu slave with the same variables and no
+  model (``MoorlineFloor``, built here: its doStep returns at once, its getReal serves a
+  list), i.e. fmpy's ctypes calls, pythonfmu's C layer and the Python method dispatch that
+  every pythonfmu FMU pays; measured with fmpy's ``setReal``/``getReal`` (what a master
+  written with fmpy calls), with a master that reads only the four outputs a floater needs,
+  and with preallocated ctypes arrays (fmpy's wrappers left out);
+- the **solver** (``LineSimulator.advance``, the kernels' work);
+- the **glue**: the rest, the slave's own Python (inputs, input path, outputs, checks);
+
+then (``--system``) the same for MooringSystem.fmu on ``oc4-semi``, and why the FMU's path
+is C1: the peak tension at 0.1 s and 0.01 s communication steps with a piecewise-linear and
+with the C1 path (direct runs, 0.01 s internal steps).
+
+Run: python benchmarks/bench_fmu.py [--config xiong2016-A] [--duration 20] [--system]
+(figures are ratios within this one run, with the load average printed; the FMUs are built
+into a temporary folder). The internal step is the solver's default unless ``--dt-max``
+says otherwise; the path comparison uses 0.01 s internal steps on purpose, so that only the
+path differs.
 """
 from __future__ import annotations
 
 import argparse
+import hashlib
+import os
 import importlib.util
 import tempfile
 import time
@@ -101,6 +114,129 @@ def through_fmu(fmu, config, times, positions, dt_max):
     return out[:, TENSION], wall, inside, clock.seconds["solver"]
 
 
+FLOOR_SLAVE = """
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
+from pythonfmu.enums import Fmi2Initial
+from pythonfmu.variables import Real, String
+
+#: (name, type, causality, variability, initial) of the FMU measured, in its order
+VARIABLES = {variables!r}
+
+
+class MoorlineFloor(Fmi2Slave):
+    \"\"\"No model: the variables of the FMU measured, served from one list; doStep does
+    nothing. What any pythonfmu slave with these variables costs per call.\"\"\"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.values = [0.0 if kind == "Real" else "" for _, kind, *_ in VARIABLES]
+        for vr, (name, kind, causality, variability, initial) in enumerate(VARIABLES):
+            cls = Real if kind == "Real" else String
+            self.register_variable(cls(
+                name, causality=Fmi2Causality[causality],
+                variability=Fmi2Variability[variability],
+                initial=None if initial is None else Fmi2Initial[initial],
+                getter=lambda vr=vr: self.values[vr],
+                setter=None if causality in ("output", "local") else
+                (lambda value, vr=vr: self.values.__setitem__(vr, value))))
+
+    def get_real(self, vrs):
+        values = self.values
+        return [values[vr] for vr in vrs]
+
+    def set_real(self, vrs, values):
+        own = self.values
+        for vr, value in zip(vrs, values):
+            own[vr] = value
+
+    def do_step(self, current_time, step_size):
+        return True
+"""
+
+
+def build_floor(fmu: FmuFile, out: Path) -> FmuFile:
+    """MoorlineFloor.fmu: a model-less pythonfmu slave with ``fmu``'s variables (names,
+    types, causalities, value references in the same order)."""
+    from pythonfmu import FmuBuilder
+
+    variables = [(v.name, v.type, v.causality, v.variability,
+                  None if v.causality in ("parameter", "input") else v.initial)
+                 for v in fmu.md.modelVariables]
+    text = FLOOR_SLAVE.format(variables=variables)
+    # pythonfmu imports a slave module once per process by its name: one name per layout
+    script = out / f"moorline_floor_{hashlib.sha1(text.encode()).hexdigest()[:12]}.py"
+    script.write_text(text, encoding="utf-8")
+    return FmuFile.open(FmuBuilder.build_FMU(script, dest=out / "MoorlineFloor.fmu"))
+
+
+class MasterLoop:
+    """The master's calls per communication step, timed alone: set the position inputs,
+    doStep, get ``outputs`` (names), through fmpy's FMU2Slave methods or (``raw``) through
+    the C functions with preallocated ctypes arrays."""
+
+    def __init__(self, fmu: FmuFile, outputs, raw: bool = False, channels=LINE_CHANNELS,
+                 **params):
+        self.instance = FmuInstance(fmu, "bench", channels=channels, **params)
+        self.inputs = [fmu.vr[n] for n in channels.position_names]
+        self.outputs = [fmu.vr[n] for n in outputs]
+        self.raw = raw
+
+    def run(self, times, positions) -> tuple[float, np.ndarray]:
+        """Wall time [s] of the steps along ``positions`` (standard timing), the outputs
+        after each step."""
+        slave = self.instance.slave
+        rows = positions.tolist()
+        n_out = len(self.outputs)
+        got = []
+        if self.raw:
+            from ctypes import c_double, c_uint
+            f = slave._functions
+            set_real, do_step, get_real = f["fmi2SetReal"], f["fmi2DoStep"], f["fmi2GetReal"]
+            c = slave.component
+            vr_in = (c_uint * len(self.inputs))(*self.inputs)
+            vr_out = (c_uint * n_out)(*self.outputs)
+            value_in, value_out = (c_double * len(self.inputs))(), (c_double * n_out)()
+            n_in = len(self.inputs)
+            start = time.perf_counter()
+            for k in range(1, len(times)):
+                value_in[:] = rows[k - 1]
+                set_real(c, vr_in, n_in, value_in)
+                if do_step(c, times[k - 1], times[k] - times[k - 1], 1):
+                    raise RuntimeError("doStep failed")
+                get_real(c, vr_out, n_out, value_out)
+                got.append(value_out[:])
+            return time.perf_counter() - start, np.array(got)
+        set_real, do_step, get_real = slave.setReal, slave.doStep, slave.getReal
+        vr_in, vr_out = self.inputs, self.outputs
+        start = time.perf_counter()
+        for k in range(1, len(times)):
+            set_real(vr_in, rows[k - 1])
+            do_step(times[k - 1], times[k] - times[k - 1])
+            got.append(get_real(vr_out))
+        return time.perf_counter() - start, np.array(got)
+
+    def close(self) -> None:
+        self.instance.close()
+
+
+#: What a floater's master reads of the line: the fairlead force and the tension.
+FEW = ("fairlead_fx", "fairlead_fy", "fairlead_fz", "fairlead_tension")
+
+
+def per_step(fmu: FmuFile, times, positions, outputs, raw=False, repeat=3,
+             channels=LINE_CHANNELS, **params) -> tuple[float, np.ndarray]:
+    """Best wall time [s] per doStep of ``repeat`` fresh runs of :class:`MasterLoop`."""
+    best, got = np.inf, None
+    for _ in range(repeat):
+        loop = MasterLoop(fmu, outputs, raw, channels, **params)
+        try:
+            wall, got = loop.run(times, positions)
+        finally:
+            loop.close()
+        best = min(best, wall / (len(times) - 1))
+    return best, got
+
+
 def best_of(fun, repeat: int) -> tuple[float, object]:
     best, value = np.inf, None
     for _ in range(repeat):
@@ -108,6 +244,102 @@ def best_of(fun, repeat: int) -> tuple[float, object]:
         value = fun()
         best = min(best, time.perf_counter() - t0)
     return best, value
+
+
+def breakdown(fmu, floor, config, times, positions, dt_max, repeat) -> dict:
+    """Seconds per doStep: the whole (fmpy's setReal/doStep/getReal of all outputs), the
+    solver inside it, the floor's same loop, and the glue (the rest)."""
+    bundled_engine = None
+    best = {}
+    for _ in range(repeat):
+        loop = MasterLoop(fmu, OUTPUTS, config=config, dt_max=dt_max)
+        if bundled_engine is None:
+            bundled_engine = fmu.package().fmu.line.LineEngine
+        clock = MethodClock(solver=(bundled_engine, "advance"))
+        try:
+            with clock:
+                wall, got = loop.run(times, positions)
+        finally:
+            loop.close()
+        n = len(times) - 1
+        if wall / n < best.get("whole", np.inf):
+            best.update(whole=wall / n, solver=clock.seconds["solver"] / n, outputs=got)
+    best["floor"] = per_step(floor, times, positions, OUTPUTS, repeat=repeat)[0]
+    best["glue"] = best["whole"] - best["solver"] - best["floor"]
+    return best
+
+
+def system_motion(times) -> np.ndarray:
+    """Poses (n, 6) of bench_system.py's 6-DOF motion (wave-frequency and slow-drift
+    periods mixed, ramped in over 10 s) at ``times``."""
+    amplitudes = np.array([5.0, 3.0, 1.5, 0.03, 0.05, 0.04])
+    periods = np.array([60.0, 45.0, 12.0, 25.0, 20.0, 70.0])
+    s = np.clip(np.asarray(times, float) / 10.0, 0.0, 1.0)[:, None]
+    ramp = 3 * s**2 - 2 * s**3
+    return amplitudes * ramp * np.sin(2 * np.pi / periods * np.asarray(times)[:, None])
+
+
+def system_rows(tmp: Path, repeat: int, duration: float = 60.0) -> None:
+    """MooringSystem.fmu (oc4-semi, 3 x 20 segments) at 0.1 s steps: direct (the FMU's
+    engine and input path without the FMU) against fmpy, with the floor of its variables."""
+    from moorline.fmu.host import engine_reference
+    from moorline.fmu.system import system_engine
+
+    fmu = FmuFile.open(build_fmu.build_system("oc4-semi", tmp / "system"))
+    floor = build_floor(fmu, tmp / "system")
+    engine = system_engine(3)
+    outputs = engine.channels.output_names
+    few = tuple(f"{q}_{a}" for q in ("force", "moment") for a in "xyz")
+    times = 0.1 * np.arange(int(round(duration / 0.1)) + 1)
+    poses = system_motion(times)
+    wall_d, ref = best_of(lambda: engine_reference(engine, "oc4-semi", times, poses)[1:],
+                          repeat)
+    n = len(times) - 1
+    print(f"\nMooringSystem.fmu, oc4-semi (3 x 20 segments), 6-DOF motion, {duration:g} s at "
+          f"0.1 s steps, best of {repeat}; {len(outputs)} outputs, a floater reads {len(few)}")
+    print(f"  direct (engine and input path, no FMU): RTF {duration / wall_d:7.1f} "
+          f"({wall_d / n * 1e6:6.1f} us per step)")
+    for label, names in ((f"all {len(outputs)} outputs", outputs),
+                         (f"force and moment ({len(few)})", few)):
+        cost, got = per_step(fmu, times, poses, names, repeat=repeat,
+                             channels=engine.channels, config="oc4-semi")
+        base = per_step(floor, times, poses, names, repeat=repeat,
+                        channels=engine.channels)[0]
+        index = [outputs.index(name) for name in names]
+        error = np.max(np.abs(got - ref[:, index]) / np.max(np.abs(ref[:, index]), axis=0))
+        print(f"  fmpy, getReal of {label:26s}: RTF {0.1 / cost:7.1f} ({cost * 1e6:6.1f} us "
+              f"per doStep, floor {base * 1e6:5.1f} us, direct + floor "
+              f"{(wall_d / n + base) * 1e6:6.1f} us); largest difference {error:.1e}")
+
+
+def compare(baseline: Path, args, rounds: int = 7) -> None:
+    """Per doStep at 0.1 s (whole, solver, glue), this tree's FMU against one bundling
+    ``baseline``, runs alternated, medians of ``rounds``."""
+    x0 = load_config(args.config).fairlead
+    times = 0.1 * np.arange(int(round(args.duration / 0.1)) + 1)
+    positions = fairlead_positions(Surge(args.amplitude, args.period), x0, times)
+    with tempfile.TemporaryDirectory() as tmp:
+        fmus = {"baseline": FmuFile.open(build_fmu.build("xiong2016-A", Path(tmp) / "old",
+                                                         package=baseline)),
+                "this tree": FmuFile.open(build_fmu.build("xiong2016-A", Path(tmp) / "new"))}
+        floor = build_floor(fmus["this tree"], Path(tmp))
+        print(f"{args.config}, {args.duration:g} s at 0.1 s steps, {rounds} rounds "
+              f"alternated, medians; load average {os.getloadavg()[0]:.2f}")
+        rows = {name: [] for name in fmus}
+        outputs = {}
+        for _ in range(rounds):
+            for name, fmu in fmus.items():
+                cost = breakdown(fmu, floor, args.config, times, positions, args.dt_max, 1)
+                rows[name].append([cost[k] for k in ("whole", "floor", "solver", "glue")])
+                outputs[name] = cost["outputs"]
+        print(f"{'':>10} {'RTF':>7} {'whole':>9} {'floor':>9} {'solver':>9} {'glue':>9}")
+        for name, values in rows.items():
+            whole, base, solver, glue = np.median(np.array(values), axis=0) * 1e6
+            print(f"{name:>10} {0.1e6 / whole:7.1f} {whole:6.1f} us {base:6.1f} us "
+                  f"{solver:6.1f} us {glue:6.1f} us")
+        same = np.array_equal(outputs["baseline"], outputs["this tree"])
+        print(f"outputs {'bit-identical' if same else 'DIFFERENT'}; load average "
+              f"{os.getloadavg()[0]:.2f}")
 
 
 def main(argv=None) -> None:
@@ -118,34 +350,62 @@ def main(argv=None) -> None:
     parser.add_argument("--duration", type=float, default=20.0, help="simulated [s]")
     parser.add_argument("--dt-max", type=float, default=DEFAULT_DT_MAX,
                         help="internal step [s] (default: the solver's, %(default)g)")
-    parser.add_argument("--repeat", type=int, default=2)
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--system", action="store_true",
+                        help="also MooringSystem.fmu on oc4-semi against its direct run")
+    parser.add_argument("--baseline", metavar="PACKAGE",
+                        help="only compare, rounds interleaved, the doStep of this FMU with "
+                             "that of an FMU bundling another moorline package folder "
+                             "(e.g. an older checkout's moorline/)")
     args = parser.parse_args(argv)
+    if args.baseline:
+        return compare(Path(args.baseline), args)
 
     x0 = load_config(args.config).fairlead
     surge = Surge(args.amplitude, args.period)
+    us = 1e6
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         fmu = FmuFile.open(build_fmu.build("xiong2016-A", tmp))
-        print(f"FMU built and extracted in {time.perf_counter() - t0:.1f} s")
+        floor = build_floor(fmu, Path(tmp))
+        print(f"FMUs built and extracted in {time.perf_counter() - t0:.1f} s; "
+              f"load average {os.getloadavg()[0]:.2f}")
+
+        times = 0.1 * np.arange(2001)
+        positions = fairlead_positions(surge, x0, times)
+        print(f"\nThe floor: MoorlineFloor.fmu ({len(fmu.md.modelVariables)} variables, no "
+              f"model), {len(times) - 1} doSteps, best of {args.repeat}, per doStep:")
+        for label, outputs, raw in (
+                (f"fmpy setReal(3), doStep, getReal({len(OUTPUTS)})", OUTPUTS, False),
+                (f"fmpy setReal(3), doStep, getReal({len(FEW)})", FEW, False),
+                (f"C calls, preallocated ctypes arrays, getReal({len(OUTPUTS)})", OUTPUTS,
+                 True),
+                (f"C calls, preallocated ctypes arrays, getReal({len(FEW)})", FEW, True)):
+            cost = per_step(floor, times, positions, outputs, raw, args.repeat)[0]
+            print(f"  {label:58s} {cost * us:6.1f} us")
+
         print(f"\n{args.config}, a = {args.amplitude:g} m, T = {args.period:g} s, "
-              f"{args.duration:g} s simulated, dt_max {args.dt_max:g} s, best of {args.repeat}")
+              f"{args.duration:g} s simulated, dt_max {args.dt_max:g} s, best of {args.repeat}; "
+              f"per doStep: whole = floor + solver (LineSimulator.advance) + glue")
         print(f"{'step [s]':>8} {'doSteps':>8} {'direct RTF':>11} {'FMU RTF':>8} "
-              f"{'slave glue/doStep':>18} {'fmpy+C/doStep':>14} {'max |dT|/T':>11}")
+              f"{'whole':>8} {'floor':>8} {'solver':>8} {'glue':>8} {'max |dT|/T':>11}")
         for step in (0.01, 0.05, 0.1):
             times = step * np.arange(int(round(args.duration / step)) + 1)
             positions = fairlead_positions(surge, x0, times)
             wall_d, ref = best_of(lambda: path_reference(args.config, times, positions,
-                                                         dt_max=args.dt_max)[1:, TENSION],
+                                                         dt_max=args.dt_max)[1:],
                                   args.repeat)
-            runs = [through_fmu(fmu, args.config, times, positions, args.dt_max)
-                    for _ in range(args.repeat)]
-            got, wall_f, _, _ = min(runs, key=lambda r: r[1])
-            glue = min(inside - solver for _, _, inside, solver in runs)
-            outside = min(wall - inside for _, wall, inside, _ in runs)
+            cost = breakdown(fmu, floor, args.config, times, positions, args.dt_max,
+                             args.repeat)
             n = len(times) - 1
+            error = np.max(np.abs(cost["outputs"][:, TENSION] / ref[:, TENSION] - 1.0))
             print(f"{step:8.2f} {n:8d} {args.duration / wall_d:11.1f} "
-                  f"{args.duration / wall_f:8.1f} {glue / n * 1e6:15.0f} us "
-                  f"{outside / n * 1e6:11.0f} us {np.max(np.abs(got / ref - 1.0)):11.1e}")
+                  f"{step / cost['whole']:8.1f} {cost['whole'] * us:5.1f} us "
+                  f"{cost['floor'] * us:5.1f} us {cost['solver'] * us:5.1f} us "
+                  f"{cost['glue'] * us:5.1f} us {error:11.1e}")
+        if args.system:
+            system_rows(Path(tmp), args.repeat)
+    print(f"load average {os.getloadavg()[0]:.2f}")
 
     print("\nPeak fairlead tension [kN] over 12 s, 0.01 s internal steps (direct runs):")
     print(f"{'path':>7} {'0.1 s steps':>12} {'0.01 s steps':>13} {'difference':>11}")

@@ -147,13 +147,13 @@ class ChannelSlave(Fmi2Slave):
         self._model = self._load_model(self.config)
         self._model_source = self.config
         self._positions = self._channels.positions
+        self._layout()
         start = defaults.get("inputs")
-        self._inputs = np.array(start if start is not None
-                                else engine.default_inputs(self._model), dtype=float)
+        self._inputs = [float(v) for v in (start if start is not None
+                                           else engine.default_inputs(self._model))]
         self._inputs_set = [False] * len(self._positions)
-        self._velocities = np.zeros(len(self._positions))
+        self._all_inputs_set = False
         self._velocities_set = False
-        self._outputs = np.full(len(self._channels.outputs), np.nan)
         self._last_message = ""
         self._engine = None
         self._engine_key = None
@@ -165,28 +165,84 @@ class ChannelSlave(Fmi2Slave):
         self._register()
 
     # ------------------------------------------------------------ variables
+    def _layout(self) -> None:
+        """The value table: one list, ``self._values``, holds every channel's present value
+        at its value reference (the channels are registered first, inputs then outputs,
+        so their references are 0 .. n - 1), and a zero for each position input without a
+        velocity input after them. getReal and setReal of channels read and write it
+        directly (pythonfmu 0.7 hands the slave's get_real/set_real a list of references
+        per fmi2GetReal/fmi2SetReal call); doStep writes the outputs into it once."""
+        table = self._channels
+        inputs, outputs = table.inputs, table.outputs
+        vr_of = {c.name: vr for vr, c in enumerate(inputs + outputs)}
+        n = len(vr_of)
+        self._values = [0.0] * n
+        self._position_vrs = tuple(vr_of[c.name] for c in self._positions)
+        padding = iter(range(n, n + len(self._positions)))
+        self._velocity_vrs = tuple(next(padding) if v is None else vr_of[v.name]
+                                   for v in table.velocities)
+        self._values += [0.0] * (max(self._velocity_vrs + (n - 1,)) + 1 - n)
+        self._output_slice = slice(len(inputs), n)
+        self._n_outputs = len(outputs)
+        self._input_vrs = frozenset(range(len(inputs)))
+        self._connected_velocities = frozenset(vr for vr in self._velocity_vrs if vr < n)
+        self._channel_vrs = frozenset(range(n))
+
+    @property
+    def _inputs(self) -> list[float]:
+        values = self._values
+        return [values[vr] for vr in self._position_vrs]
+
+    @_inputs.setter
+    def _inputs(self, inputs) -> None:
+        for vr, value in zip(self._position_vrs, inputs, strict=True):
+            self._values[vr] = float(value)
+
+    @property
+    def _velocities(self) -> list[float]:
+        values = self._values
+        return [values[vr] for vr in self._velocity_vrs]
+
+    @_velocities.setter
+    def _velocities(self, velocities) -> None:
+        for vr, value in zip(self._velocity_vrs, velocities, strict=True):
+            if vr in self._connected_velocities:
+                self._values[vr] = float(value)
+
+    @property
+    def _outputs(self) -> list[float]:
+        return self._values[self._output_slice]
+
+    @_outputs.setter
+    def _outputs(self, outputs) -> None:
+        outputs = [float(v) for v in outputs]
+        if len(outputs) != self._n_outputs:
+            raise ValueError(f"{len(outputs)} outputs, not {self._n_outputs}")
+        self._values[self._output_slice] = outputs
+
     def _register(self) -> None:
-        position_index = {c.name: k for k, c in enumerate(self._positions)}
+        values = self._values
         for channel in self._channels.inputs:
+            k = self._channels.positions.index(self._channels[channel.derivative_of or
+                                                              channel.name])
             if channel.derivative_of is None:
-                k = position_index[channel.name]
-                getter = (lambda k=k: float(self._inputs[k]))
+                getter = (lambda vr=self._position_vrs[k]: values[vr])
                 setter = (lambda value, k=k: self._set_input(k, value))
             else:
-                k = position_index[channel.derivative_of]
-                getter = (lambda k=k: float(self._velocities[k]))
+                getter = (lambda vr=self._velocity_vrs[k]: values[vr])
                 setter = (lambda value, k=k: self._set_velocity(k, value))
             self.register_variable(Real(
                 channel.name, causality=Fmi2Causality.input,
                 variability=Fmi2Variability.continuous,
                 description=f"{channel.description} [{channel.unit}]",
                 getter=getter, setter=setter))
+        first = self._output_slice.start
         for k, channel in enumerate(self._channels.outputs):
             self.register_variable(Real(
                 channel.name, causality=Fmi2Causality.output,
                 variability=Fmi2Variability.continuous, initial=Fmi2Initial.calculated,
                 description=f"{channel.description} [{channel.unit}]",
-                getter=lambda k=k: self._output(k)))
+                getter=lambda vr=first + k: self._output(vr)))
         for p in self._parameters:
             variable = Real if p.kind is float else String
             self.register_variable(variable(
@@ -199,9 +255,9 @@ class ChannelSlave(Fmi2Slave):
             variability=Fmi2Variability.discrete, initial=Fmi2Initial.calculated,
             description="the last error or warning reported (empty when none)",
             getter=lambda: self._last_message))
-        self._reals = frozenset(vr for vr, v in self.vars.items() if type(v) is Real)
-        self._settable = frozenset(vr for vr in self._reals
-                                   if self.vars[vr].setter is not None)
+        names = [self.vars[vr].name for vr in sorted(self._channel_vrs)]
+        if names != [c.name for c in self._channels.inputs + self._channels.outputs]:
+            raise RuntimeError("the channels' value references are not the table's")
 
     # ------------------------------------------------------------ FMI callbacks
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
@@ -238,12 +294,11 @@ class ChannelSlave(Fmi2Slave):
     # getters and setters: pythonfmu raises on a wrong value reference or type (fatal):
     # report an error instead and go on
     def get_real(self, vrs):
-        if self._reals.issuperset(vrs):    # the hot path: no per-call type dispatch
-            try:
-                variables = self.vars
-                return [float(variables[vr].getter()) for vr in vrs]
-            except Exception:  # noqa: BLE001
-                pass
+        if self._channel_vrs.issuperset(vrs):    # the hot path: channels, from the table
+            if self._stale and not self._stepping and not self._input_vrs.issuperset(vrs):
+                self._initialised_outputs()
+            values = self._values
+            return [values[vr] for vr in vrs]
         return self._guarded_get(super().get_real, vrs, math.nan)
 
     def get_string(self, vrs):
@@ -256,14 +311,19 @@ class ChannelSlave(Fmi2Slave):
         return self._guarded_get(super().get_boolean, vrs, False)
 
     def set_real(self, vrs, values):
-        if self._settable.issuperset(vrs):  # the hot path
+        if self._input_vrs.issuperset(vrs):      # the hot path: inputs, into the table
+            own = self._values
             try:
-                variables = self.vars
                 for vr, value in zip(vrs, values):
-                    variables[vr].setter(value)
-                return
-            except Exception:  # noqa: BLE001 - redone one by one, reporting the bad one
+                    own[vr] = float(value)
+            except (TypeError, ValueError):      # redone one by one, reporting the bad one
                 pass
+            else:
+                if not (self._all_inputs_set and self._stepping):
+                    self._mark_inputs(vrs)
+                if not self._velocities_set and not self._connected_velocities.isdisjoint(vrs):
+                    self._velocities_set = True
+                return
         self._guarded_set(super().set_real, vrs, values)
 
     def set_string(self, vrs, values):
@@ -281,11 +341,11 @@ class ChannelSlave(Fmi2Slave):
             header = {
                 "format": 2,
                 "params": self._params(),
-                "inputs": [float(v) for v in self._inputs],
+                "inputs": self._inputs,
                 "inputs_set": list(self._inputs_set),
-                "velocities": [float(v) for v in self._velocities],
+                "velocities": self._velocities,
                 "velocities_set": self._velocities_set,
-                "outputs": [float(v) for v in self._outputs],
+                "outputs": self._outputs,
                 "history": self._history.entries,
                 "stepped": self._history.stepped,
                 "start_time": self._start_time,
@@ -311,9 +371,10 @@ class ChannelSlave(Fmi2Slave):
             params = {name: self._param_kind[name](header["params"][name])
                       for name in self._param_kind}
             n = len(self._positions)
-            inputs = np.array(header["inputs"], dtype=float).reshape(n)
-            velocities = np.array(header["velocities"], dtype=float).reshape(n)
-            outputs = np.array(header["outputs"], dtype=float).reshape(len(self._outputs))
+            inputs = np.array(header["inputs"], dtype=float).reshape(n).tolist()
+            velocities = np.array(header["velocities"], dtype=float).reshape(n).tolist()
+            outputs = np.array(header["outputs"], dtype=float).reshape(
+                self._n_outputs).tolist()
             history = InputHistory(params["input_timing"])
             history.commit([(float(t), [float(c) for c in p],
                              None if v is None else [float(c) for c in v])
@@ -329,6 +390,7 @@ class ChannelSlave(Fmi2Slave):
             self._engine, self._engine_key = engine, key
             self._inputs, self._outputs, self._velocities = inputs, outputs, velocities
             self._inputs_set = [bool(v) for v in header["inputs_set"]][:n]
+            self._all_inputs_set = all(self._inputs_set)
             self._velocities_set = bool(header["velocities_set"])
             self._history = history
             self._start_time = float(header["start_time"])
@@ -392,14 +454,23 @@ class ChannelSlave(Fmi2Slave):
         return tuple(params[name] for name in self._param_kind if name != "input_timing")
 
     def _set_input(self, k: int, value) -> None:
-        self._inputs[k] = float(value)
-        self._inputs_set[k] = True
-        if not self._stepping:
-            self._stale = True
+        self._values[self._position_vrs[k]] = float(value)
+        self._mark_inputs((self._position_vrs[k],))
 
     def _set_velocity(self, k: int, value) -> None:
-        self._velocities[k] = float(value)
+        self._values[self._velocity_vrs[k]] = float(value)
         self._velocities_set = True
+
+    def _mark_inputs(self, vrs) -> None:
+        """Record that the position inputs at ``vrs`` were set (their values are the
+        initialisation's; set before initialisation, they make it stale)."""
+        touched = False
+        for k, vr in enumerate(self._position_vrs):
+            if vr in vrs:
+                self._inputs_set[k] = touched = True
+        if touched and not self._stepping:
+            self._stale = True
+        self._all_inputs_set = all(self._inputs_set)
 
     def _set_parameter(self, name: str, value) -> None:
         if self._stepping:
@@ -409,13 +480,19 @@ class ChannelSlave(Fmi2Slave):
         setattr(self, name, self._param_kind[name](value))
         self._stale = True
 
-    def _output(self, k: int) -> float:
-        if not self._stepping and self._stale:   # asked during initialisation mode
+    def _output(self, vr: int) -> float:
+        """The value at ``vr`` (an output's), initialised first when asked during
+        initialisation mode."""
+        self._initialised_outputs()
+        return self._values[vr]
+
+    def _initialised_outputs(self) -> None:
+        """Outputs asked during initialisation mode: initialise at the inputs so far."""
+        if not self._stepping and self._stale:
             try:
                 self._initialise()
             except Exception as exc:  # noqa: BLE001
                 self._fail_init(f"unexpected {type(exc).__name__}: {exc}")
-        return float(self._outputs[k])
 
     def _load_model(self, source: str):
         """A config bundled in the resources, a path, or a bundled case name."""
@@ -452,29 +529,34 @@ class ChannelSlave(Fmi2Slave):
         self._inputs = start
         self._history = InputHistory(params["input_timing"])
         self._history.start(self._start_time, start)
-        self._outputs = self._channels.output_values(result)
+        self._outputs = self._channels.output_list(result)
         self._init_error = None
 
     def _fail_init(self, reason: str) -> None:
         self._engine, self._engine_key = None, None
-        self._outputs = np.full(len(self._outputs), np.nan)
+        self._outputs = [math.nan] * self._n_outputs
         self._init_error = reason
         self._report(f"initialisation failed (config {self.config!r}): {reason}",
                      Fmi2Status.error)
 
     def _step(self, t0: float, h: float) -> str:
-        """One communication step; '' on success, else why it was refused."""
+        """One communication step; '' on success, else why it was refused (plain floats
+        and lists: this runs once per doStep)."""
         engine = self._engine
         if engine is None:
             return f"the model is not initialised: {self._init_error or 'no initialisation'}"
         if not (math.isfinite(t0) and math.isfinite(h) and h > 0.0):
             return "the communication step must be finite and positive"
-        for channel, value in zip(self._positions, self._inputs):
+        values = self._values
+        inputs = [values[vr] for vr in self._position_vrs]
+        for k, value in enumerate(inputs):
             if not math.isfinite(value):
-                return f"input {channel.name} = {float(value)!r} is not a finite number"
-        velocities = self._velocities if self._velocities_set else None
-        if velocities is not None and not np.all(np.isfinite(velocities)):
-            return f"velocity inputs {velocities.tolist()} are not finite numbers"
+                return f"input {self._positions[k].name} = {value!r} is not a finite number"
+        velocities = None
+        if self._velocities_set:
+            velocities = [values[vr] for vr in self._velocity_vrs]
+            if not all(map(math.isfinite, velocities)):
+                return f"velocity inputs {velocities} are not finite numbers"
         t_now = engine.time
         if abs(t0 - t_now) > 1e-9 * max(1.0, abs(t_now)):
             if self._history.stepped:
@@ -482,24 +564,30 @@ class ChannelSlave(Fmi2Slave):
                         f"another time")
             engine.retime(t0)               # first step: the start time the master uses
             self._history.retime(t0)
-        target, end_velocity, entries = self._history.step_end(t0, h, self._inputs,
-                                                               velocities)
+        target, end_velocity, entries = self._history.step_end(t0, h, inputs, velocities)
         t1 = t0 + h
-        cheap = hasattr(engine, "checkpoint")
-        saved = engine.checkpoint() if cheap else engine.get_state()
-        restore = engine.restore if cheap else engine.set_state
+        saved = self._checkpoint()
         try:
             result = engine.advance(t1, target, end_velocity)
-            outputs = self._channels.output_values(result)
+            outputs = self._channels.output_list(result)
         except (ValueError, RuntimeError, ArithmeticError, np.linalg.LinAlgError) as exc:
-            restore(saved)
+            self._restore(saved)
             return f"inputs {target.tolist()} at t = {t1!r} s: {exc}"
-        if not np.isfinite(outputs).all():
-            restore(saved)
+        if not all(map(math.isfinite, outputs)):
+            self._restore(saved)
             return f"inputs {target.tolist()} at t = {t1!r} s: the solution is not finite"
         self._history.commit(entries)
-        self._outputs = outputs
+        values[self._output_slice] = outputs
         return ""
+
+    def _checkpoint(self):
+        """The engine's present state before a step (cheaply where it can)."""
+        engine = self._engine
+        return engine.checkpoint() if hasattr(engine, "checkpoint") else engine.get_state()
+
+    def _restore(self, saved) -> None:
+        engine = self._engine
+        (engine.restore if hasattr(engine, "checkpoint") else engine.set_state)(saved)
 
     def _report(self, message: str, status: Fmi2Status) -> None:
         self._last_message = message

@@ -118,7 +118,11 @@ class ChannelTable:
 
     def output_values(self, result) -> np.ndarray:
         """The outputs of ``result``, in table order [SI]."""
-        return np.array([read(result) for read in self._read_outputs], dtype=float)
+        return np.array(self.output_list(result), dtype=float)
+
+    def output_list(self, result) -> list[float]:
+        """:meth:`output_values` as a list of Python floats (what an FMU serves)."""
+        return [float(read(result)) for read in self._read_outputs]
 
     def recorded_values(self, result) -> list[float]:
         """The :attr:`recorded` channels of ``result`` (a time-series row after its time)."""

@@ -260,20 +260,29 @@ def path_reference(config: str, times, positions, *, timing: str = STANDARD,
     -------
     ndarray (n, outputs)  [SI]  the outputs at every time, the initial ones first.
     """
-    from .line import LineEngine, line_parameters
+    from .line import LineEngine
+    return engine_reference(LineEngine, config, times, positions, timing=timing, **solver)
 
-    params = {p.name: p.default for p in line_parameters()}
+
+def engine_reference(engine, config: str, times, positions, *, timing: str = STANDARD,
+                     **solver) -> np.ndarray:
+    """:func:`path_reference` for any FMU engine (:class:`moorline.fmu.adapter.Engine`,
+    e.g. a :func:`moorline.fmu.system.system_engine`): its outputs at every time, with
+    ``positions`` (n, inputs) the master's values of its position inputs."""
+    params = {p.name: p.default for p in engine.parameters()}
     params.update(solver, config=config)
-    engine = LineEngine(params, LineEngine.load_model(config))
+    model = engine.load_model(config)
+    sim = engine(params, model)
+    channels = engine.channels
     history = InputHistory(timing)
     history.start(float(times[0]), positions[0])
-    rows = [LINE_CHANNELS.output_values(engine.initialise(np.asarray(positions[0], float),
-                                                          float(times[0])))]
+    rows = [channels.output_values(sim.initialise(np.asarray(positions[0], float),
+                                                  float(times[0])))]
     late = timing == END_OF_STEP
     for k in range(1, len(times)):
         t0, h = float(times[k - 1]), float(times[k] - times[k - 1])
         target, velocity, entries = history.step_end(
             t0, h, positions[k] if late else positions[k - 1])
-        rows.append(LINE_CHANNELS.output_values(engine.advance(t0 + h, target, velocity)))
+        rows.append(channels.output_values(sim.advance(t0 + h, target, velocity)))
         history.commit(entries)
     return np.array(rows)

@@ -37,26 +37,31 @@ SAME_TIME = 1e-12
 
 
 def _lagrange(times: Sequence[float], points: Sequence, t: float):
-    """Value and slope at ``t`` of the polynomial through the last (up to) three points
-    (plain floats per component: this runs once per communication step)."""
+    """Value and slope at ``t`` of the polynomial through the last (up to) three points."""
     ts = [float(v) for v in times[-HISTORY:]]
     ps = [[float(c) for c in v] for v in points[-HISTORY:]]
     if len(ts) != len(ps) or not ts:
         raise ValueError(f"{len(ts)} times but {len(ps)} points")
+    value, slope = _lagrange_floats(ts, ps, t)
+    return np.array(value), np.array(slope)
+
+
+def _lagrange_floats(ts: list, ps: list, t: float) -> tuple[list, list]:
+    """:func:`_lagrange` on one to three times and points already in Python floats (plain
+    floats per component: this runs once per communication step)."""
     if len(ts) == 1:
-        return np.array(ps[0]), np.zeros(len(ps[0]))
+        return list(ps[0]), [0.0] * len(ps[0])
     if len(ts) == 2:
         d = ts[1] - ts[0]
         slope = [(b - a) / d for a, b in zip(*ps)]
-        return (np.array([b + s * (t - ts[1]) for b, s in zip(ps[1], slope)]),
-                np.array(slope))
+        return [b + s * (t - ts[1]) for b, s in zip(ps[1], slope)], slope
     t0, t1, t2 = ts
     d0, d1, d2 = (t0 - t1) * (t0 - t2), (t1 - t0) * (t1 - t2), (t2 - t0) * (t2 - t1)
     v0, v1, v2 = (t - t1) * (t - t2) / d0, (t - t0) * (t - t2) / d1, (t - t0) * (t - t1) / d2
     s0, s1, s2 = (2 * t - t1 - t2) / d0, (2 * t - t0 - t2) / d1, (2 * t - t0 - t1) / d2
     value = [a * v0 + b * v1 + c * v2 for a, b, c in zip(*ps)]
     slope = [a * s0 + b * s1 + c * s2 for a, b, c in zip(*ps)]
-    return np.array(value), np.array(slope)
+    return value, slope
 
 
 def point_velocity(times: Sequence[float], points: Sequence) -> np.ndarray:
@@ -124,27 +129,28 @@ class InputHistory:
         p = [float(c) for c in position]
         v = None if velocity is None else [float(c) for c in velocity]
         t1 = t0 + h
-        if self.timing == END_OF_STEP:
-            kept = [e for e in self.entries if e[0] < t1 - SAME_TIME]
-            entries = (kept + [(t1, p, v)])[-HISTORY:]
-            if v is not None:
-                return np.array(p), np.array(v), entries
-            return np.array(p), point_velocity([e[0] for e in entries],
-                                               [e[1] for e in entries]), entries
-        kept = [e for e in self.entries if e[0] < t0 - SAME_TIME]
-        entries = (kept + [(t0, p, v)])[-HISTORY:]
+        late = self.timing == END_OF_STEP
+        at = t1 if late else t0
+        entries = [e for e in self.entries if e[0] < at - SAME_TIME]
+        entries.append((at, p, v))
+        del entries[:-HISTORY]
+        if late and v is not None:
+            return np.array(p), np.array(v), entries
+        if late:
+            _, slope = _lagrange_floats([e[0] for e in entries], [e[1] for e in entries], t1)
+            return np.array(p), np.array(slope), entries
         if v is None:
-            target, end_velocity = extrapolate([e[0] for e in entries],
-                                               [e[1] for e in entries], t1)
-            return target, end_velocity, entries
+            target, end_velocity = _lagrange_floats([e[0] for e in entries],
+                                                    [e[1] for e in entries], t1)
+            return np.array(target), np.array(end_velocity), entries
         previous = entries[-2] if len(entries) > 1 and entries[-2][2] is not None else None
-        v_now = np.array(v)
         if previous is None:
-            acceleration = np.zeros_like(v_now)
+            acceleration = [0.0] * len(v)
         else:
-            acceleration = (v_now - np.array(previous[2])) / (t0 - previous[0])
-        return (np.array(p) + v_now * h + 0.5 * acceleration * h * h,
-                v_now + acceleration * h, entries)
+            dt = t0 - previous[0]
+            acceleration = [(a - b) / dt for a, b in zip(v, previous[2])]
+        return (np.array([x + u * h + 0.5 * a * h * h for x, u, a in zip(p, v, acceleration)]),
+                np.array([u + a * h for u, a in zip(v, acceleration)]), entries)
 
     def commit(self, entries, stepped: bool = True) -> None:
         self.entries = list(entries)
