@@ -249,6 +249,26 @@ def test_initial_fairlead_is_the_inputs_at_the_end_of_initialisation(fmu):
     line.close()
 
 
+def test_get_and_set_of_mixed_and_unknown_value_references(fmu):
+    """Channels are served from the slave's value table; a list mixing them with a
+    parameter, or holding an unknown reference, still answers: the known values, NaN for
+    the unknown one with an error message, never a fatal status; a set of an unknown
+    reference sets the others and reports it."""
+    line = FmuInstance(fmu, config=CASE)
+    vr = fmu.vr
+    tension = line.outputs()[OUTPUTS.index("fairlead_tension")]
+    assert line.slave.getReal([vr["fairlead_tension"], vr["dt_max"], vr["fairlead_x"]]) \
+        == [tension, DEFAULT_DT_MAX, x0_of(CASE)[0]]
+    unknown = max(vr.values()) + 7
+    got = line.slave.getReal([vr["fairlead_x"], unknown])
+    assert got[0] == x0_of(CASE)[0] and np.isnan(got[1])
+    assert f"value references [{vr['fairlead_x']}, {unknown}]" in line.text()
+    line.slave.setReal([vr["fairlead_x"], unknown], [x0_of(CASE)[0] + 1.0, 5.0])
+    assert f"set of value reference {unknown}" in line.text()
+    assert line.slave.getReal([vr["fairlead_x"]]) == [x0_of(CASE)[0] + 1.0]
+    line.close()
+
+
 @pytest.mark.parametrize("name, value, expected", [
     ("config", "no-such-case", "no-such-case"),
     ("scheme", "runge-kutta", "scheme"),
