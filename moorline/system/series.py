@@ -4,6 +4,7 @@ from __future__ import annotations
 import csv
 import time as _clock
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
@@ -76,22 +77,28 @@ class SystemSeries:
             writer.writerows(self.rows)
 
 
-def run_motion(sim, path, duration: float, dt: float) -> SystemSeries:
+def run_motion(sim, path, duration: float, dt: float, *,
+               on_result: Callable[[SystemResult], None] | None = None) -> SystemSeries:
     """Drive an initialised :class:`~moorline.system.simulator.SystemSimulator` along
     ``path`` for ``duration`` [s], recording every ``dt`` [s]; a solver failure or a pose
-    out of reach ends the series early and is kept in ``failure``."""
+    out of reach ends the series early and is kept in ``failure``. ``on_result`` is called
+    with every recorded result, the start's first (a sweep's per-line statistics)."""
     if not (dt > 0 and duration > 0):
         raise ConfigError("dt" if not dt > 0 else "duration", dt if not dt > 0 else duration,
                           "must be > 0")
     start = sim.result
     series = SystemSeries(series_columns(len(start.lines)), [series_row(start)])
+    record = on_result if on_result is not None else (lambda result: None)
+    record(start)
     n = max(1, int(round(duration / dt)))
     t0 = _clock.perf_counter()
     t = start.time
     try:
         for k in range(1, n + 1):
             t = start.time + k * dt
-            series.rows.append(series_row(sim.advance_path(t, path)))
+            result = sim.advance_path(t, path)
+            series.rows.append(series_row(result))
+            record(result)
     except (ConvergenceError, ConfigError) as exc:
         series.failure, series.failure_time = exc, t
     series.wall_time = _clock.perf_counter() - t0
