@@ -9,15 +9,15 @@ from __future__ import annotations
 import csv
 import itertools
 import math
-import re
-from dataclasses import fields, replace
+from dataclasses import fields
 from pathlib import Path
 from typing import Any, Callable
 
 from ..errors import ConfigError
 from ..model import LineModel
 from ..motions import Harmonic, MotionTable, Surge
-from ..runs import LoadCase, SolverOptions
+from ..runs import LoadCase
+from .fields import solver_options, with_model_field
 from .runner import SweepCase
 
 _MOTIONS = {"surge": Surge, "harmonic": Harmonic}
@@ -25,8 +25,6 @@ _MOTIONS = {"surge": Surge, "harmonic": Harmonic}
 _DOFS = {"surge": (1.0, 0.0, 0.0), "sway": (0.0, 1.0, 0.0), "heave": (0.0, 0.0, 1.0)}
 _BASE_KEYS = ("line", "duration", "output_dt", "solver", "motion", "fairlead_path", "window")
 _SPEC_KEYS = ("base", "vary", "table")
-_MODEL_PARTS = ("environment", "soil", "seabed", "mesh")
-_SECTION = re.compile(r"sections\[(\d+)\]\.(\w+)$")
 
 
 def _motion_files(name: str, value: dict, folder: Path) -> list:
@@ -70,40 +68,6 @@ def _values(name: str, value, folder: Path = Path(".")) -> list:
         raise ConfigError(f"vary.{name}", value, "must be a non-empty list or a range "
                                                  "{from, to, count}")
     return value
-
-
-#: The error of an unknown varied name of a line case.
-_UNKNOWN = ("unknown field; vary motion.<field>, duration, output_dt, solver.<option>, "
-            "environment.<field>, soil.<field>, seabed.<field>, mesh.<field> or "
-            "sections[i].<field>")
-
-
-def _with_model_field(model: LineModel, name: str, value, unknown: str = _UNKNOWN) -> LineModel:
-    """``model`` with the field at dotted path ``name`` set to ``value`` (``unknown``: the
-    error of a name that is no model field)."""
-    match = _SECTION.match(name)
-    if match:
-        index, key = int(match.group(1)), match.group(2)
-        if index >= len(model.sections):
-            raise ConfigError(name, value, f"the line has {len(model.sections)} sections")
-        section = model.sections[index]
-        if key not in {f.name for f in fields(section)}:
-            raise ConfigError(name, value, "unknown section field")
-        try:
-            changed = replace(section, **{key: value})
-        except ConfigError as exc:
-            raise exc.within(f"sections[{index}]") from None
-        return replace(model, sections=[*model.sections[:index], changed,
-                                        *model.sections[index + 1:]])
-    part, _, key = name.partition(".")
-    if part not in _MODEL_PARTS or not key:
-        raise ConfigError(name, value, unknown)
-    current = getattr(model, part)
-    if current is None:
-        raise ConfigError(name, value, f"the line has no [{part}]")
-    if key not in {f.name for f in fields(current)}:
-        raise ConfigError(name, value, f"unknown {part} field")
-    return replace(model, **{part: replace(current, **{key: value})})
 
 
 def _motion_table(options: dict, folder: Path, where: str) -> MotionTable:
@@ -257,17 +221,6 @@ def cases_from_spec(spec: dict, folder: Path = Path(".")) -> list[SweepCase]:
     return cases
 
 
-def solver_options(solver: Any, varied: dict) -> SolverOptions:
-    """``base.solver`` (a table) with the varied ``solver.<option>`` values set."""
-    if not isinstance(solver, dict):
-        raise ConfigError("base.solver", solver, "must be a table of solver options")
-    options = {**solver, **varied}
-    try:
-        return SolverOptions(**options)
-    except TypeError as exc:
-        raise ConfigError("base.solver", options, str(exc)) from None
-
-
 def _line_builder(base: dict, folder: Path) -> Callable[[tuple], LoadCase]:
     """The builder of a line base case: ``varied`` (name, value) pairs -> LoadCase."""
     from ..io.config import _table as check_keys, load_config
@@ -299,7 +252,7 @@ def _case(model: LineModel, base: dict, varied: tuple, folder: Path) -> LoadCase
         elif name in ("duration", "output_dt", "window"):
             options[name] = value
         else:
-            case_model = _with_model_field(case_model, name, value)
+            case_model = with_model_field(case_model, name, value)
     solver_value = solver_options(base.get("solver", {}), solver)
     kwargs = {k: options[k] for k in ("output_dt", "fairlead_path", "window") if k in options}
     return LoadCase(line=case_model, motion=_motion(motion, folder=folder),

@@ -20,7 +20,7 @@ from typing import Any, Callable
 from ..errors import ConfigError
 from ..io.config import _table
 from ..system.model import MooringSystem
-from .spec import _with_model_field, solver_options
+from .fields import solver_options, with_model_field
 from .system_case import PoseHarmonic, PoseTable, SystemCase
 
 _BASE_KEYS = ("system", "duration", "output_dt", "solver", "motion", "window")
@@ -134,7 +134,7 @@ def _with_line_field(system: MooringSystem, name: str, value: Any) -> MooringSys
     lines = list(system.lines)
     try:
         for i in indices:
-            lines[i] = _with_model_field(lines[i], inner, value, _LINE_UNKNOWN)
+            lines[i] = with_model_field(lines[i], inner, value, _LINE_UNKNOWN)
     except ConfigError as exc:          # the field itself, or what it makes invalid
         raise ConfigError(name, value, exc.allowed if exc.field == inner else
                           f"makes {prefix}.{exc.field} = {exc.value!r}: {exc.allowed}") \
