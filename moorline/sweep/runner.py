@@ -58,6 +58,19 @@ def warm_worker() -> float:
     return time.perf_counter() - t0
 
 
+def warm_workers(client) -> list[float]:
+    """:func:`warm_worker` on every worker ``client`` has now, each as a task pinned to its
+    worker: in the thread that runs the cases, as the cases' own warm-up would be (with
+    ``client.run``, which runs it in the worker's event-loop thread, the first cases' time
+    loops were up to 1.5x the later ones' here; as tasks, within the noise). A worker that
+    joins later loads the kernels in its first case (its ``case_time``, not its
+    ``wall_time``). The seconds each took; a worker lost meanwhile is skipped."""
+    futures = [client.submit(warm_worker, workers=[address], allow_other_workers=False,
+                             pure=False)
+               for address in client.scheduler_info()["workers"]]
+    return client.gather(futures, errors="skip")
+
+
 def _write_atomically(path: Path, data: dict) -> None:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     tmp.write_text(json.dumps(data), encoding="utf-8")
@@ -124,7 +137,7 @@ def run(cases: Iterable, out: str | Path, *, executor: Executor | None = None,
     failed = sum(row["status"] != "ok" for row in done.values())
     try:
         if todo and client is not None:
-            client.run(warm_worker)        # on every worker, before any case is timed
+            warm_workers(client)
         futures = {executor.submit(run_one, c.case): c for c in todo}
         for future in as_completed(futures):
             case = futures[future]
