@@ -274,3 +274,21 @@ def test_a_folder_of_pose_files_is_varied_and_runs(tmp_path):
     with pytest.raises(ConfigError) as info:
         cases_from_spec(spec({}, motion=motion, duration=4.0), tmp_path)
     assert (info.value.field, info.value.value) == ("base.duration", 4.0)
+
+
+def test_a_heading_turns_the_motion_with_the_pattern(tmp_path):
+    """The OC4 pattern is unchanged by a turn of 120 deg, so a surge at heading 120 is the
+    surge at heading 0 turned with it: each line's extremes are those of the line 120 deg
+    behind it (to 1e-9 relative: the turned geometry rounds differently; measured
+    <= 8e-13), with the same solver work. A heading that did not turn the motion, or
+    turned it the wrong way, would load other lines."""
+    cases = cases_from_spec(spec({"motion.heading": [0.0, 120.0]}), tmp_path)
+    at_0, at_120 = (run_one(c.case) for c in cases)
+    for line, behind in ((1, 2), (2, 3), (3, 1)):
+        for name in ("fairlead_tension_max", "fairlead_tension_min", "anchor_tension_max",
+                     "anchor_tension_min", "tdp_distance_max", "tdp_distance_min"):
+            assert at_120[f"line[{behind}].{name}"] == pytest.approx(
+                at_0[f"line[{line}].{name}"], rel=1e-9)
+    assert at_0["line[1].fairlead_tension_max"] != pytest.approx(
+        at_0["line[2].fairlead_tension_max"], rel=1e-3)
+    assert (at_0["steps"], at_0["evaluations"]) == (at_120["steps"], at_120["evaluations"])
