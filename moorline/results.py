@@ -100,7 +100,8 @@ class LineResult:
 def _magnitude(vector) -> float:
     """Euclidean norm: the same sqrt of the same dot product as ``np.linalg.norm``, without
     its overhead (the tensions are read after every step)."""
-    v = np.asarray(vector, dtype=float).ravel()
+    v = vector if type(vector) is np.ndarray and vector.ndim == 1 \
+        else np.asarray(vector, dtype=float).ravel()
     return math.sqrt(v.dot(v))
 
 
@@ -142,8 +143,8 @@ def touchdown(positions: np.ndarray, node_tension: np.ndarray,
 
 
 def line_result(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarray,
-                fraction: np.ndarray, unstretched: np.ndarray, mudline: float,
-                **extra) -> LineResult:
+                fraction: np.ndarray, unstretched: np.ndarray, mudline: float, *,
+                owned: bool = False, **extra) -> LineResult:
     """Build a :class:`LineResult` from a solved state (its TDP and embedded lengths are
     computed when first read, by :func:`_derived`).
 
@@ -153,13 +154,20 @@ def line_result(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarr
         (in dynamics less the node's inertia); its end rows are the reactions.
     fraction : ndarray (n_seg,)  embedded fraction of every segment.
     unstretched : ndarray (n_seg,)  [m]  unstretched segment lengths.
+    owned : the caller hands ``positions``, ``tension``, ``node_force``, ``fraction`` and
+        ``unstretched`` over, nobody writes into them later: the result keeps them for
+        its derived fields and copies only what it shows (the dynamics' hot path; by
+        default everything is copied).
     """
     result = LineResult.__new__(LineResult)
     result.__dict__.update(_DEFAULTS, positions=positions.copy(),
                            segment_tension=tension.copy(), fairlead_force=node_force[-1].copy(),
                            anchor_force=node_force[0].copy(), **extra)
-    result._pending = (positions.copy(), tension.copy(), node_force.copy(), fraction.copy(),
-                       unstretched.copy(), mudline)
+    if owned:
+        result._pending = (positions, tension, node_force, fraction, unstretched, mudline)
+    else:
+        result._pending = (positions.copy(), tension.copy(), node_force.copy(),
+                           fraction.copy(), unstretched.copy(), mudline)
     return result
 
 

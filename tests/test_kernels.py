@@ -354,5 +354,5 @@ def test_each_kernel_is_compiled_once(case):
     from moorline.kernels import loads, statics, step
     run(side_current(case("A")), "numba", 0.3)
     for kernel in (loads.static_loads, loads.dynamic_loads, statics.solve_static,
-                   step.newton_step):
+                   step.newton_step, step.advance_steps):
         assert len(kernel.signatures) == 1, kernel

@@ -19,7 +19,7 @@ from ..forces.assembly import LineForces
 from ..forces.fluid import FluidKinematics
 from ..kernels.assembly import CompiledLineForces, line_forces
 from ..mesh import Mesh, discretise
-from ..model import LineModel
+from ..model import MAX_CHORD_STRAIN, LineModel
 from ..newton import MAX_STEP, TOLERANCE
 from ..results import LineResult, line_result
 from ..statics import solve_static
@@ -160,6 +160,14 @@ class LineSimulator:
         self._max_step = MAX_STEP * float(np.min(self.mesh.length))
         plain = StepSettings(self.tolerance, self.max_iterations, self._max_step)
         self._settings = (plain, replace(plain, damped_after=DAMPED_AFTER))
+        self._unstretched = self.mesh.length.copy()       # shared by the results
+        self._unstretched.flags.writeable = False
+        self._mudline = float(model.environment.mudline)
+        self._anchor = tuple(float(v) for v in model.anchor)
+        reach = model.length * (1.0 + MAX_CHORD_STRAIN)
+        # squared chords surely inside check_fairlead's bounds (1e-6 m, reach), with a
+        # margin for the rounding of the two ways of computing a chord
+        self._chord_range = ((2e-6) ** 2, (reach * (1 - 1e-12)) ** 2)
         self._state: SimulatorState | None = None
         self._result: LineResult | None = None
         self._fairlead_velocity = np.zeros(3)
@@ -238,10 +246,17 @@ class LineSimulator:
         """
         state = self.state
         end = path(time)
-        self.model.check_fairlead(end[0], "fairlead")
+        if not self._within_reach(end[0]):
+            self.model.check_fairlead(end[0], "fairlead")
         at = functools.partial(_memo, path, time, end)     # the end point evaluated once
+        owned = False
         if self.adaptive:
             state, outcome = self._controlled_steps(state, time, at)
+            last = (outcome.tension, outcome.node_force, outcome.embedded_fraction,
+                    outcome.iterations, outcome.residual)
+        elif self.backend == "numba" and type(self)._newton_step is _NEWTON_STEP:
+            state, last = self._compiled_steps(state, time, at, end)
+            owned = True
         else:
             start, span = state.time, time - state.time
             n = max(1, math.ceil(span / self.dt_max * (1 - 1e-12)))
@@ -249,11 +264,11 @@ class LineSimulator:
                 t_next = start + span * k / n if k < n else time
                 state, outcome, pieces = self._step_with_retries(state, t_next, at)
                 self.stats.took(span / n / pieces, pieces)
+            last = (outcome.tension, outcome.node_force, outcome.embedded_fraction,
+                    outcome.iterations, outcome.residual)
         self._state = state
         self._fairlead_velocity = state.velocities[-1].copy()
-        self._result = self._result_of(state, outcome.tension, outcome.node_force,
-                                       outcome.embedded_fraction, outcome.iterations,
-                                       outcome.residual)
+        self._result = self._result_of(state, *last, owned=owned)
         return self._result
 
     # ---------------------------------------------------------------- internals
@@ -290,11 +305,54 @@ class LineSimulator:
                 return state, outcome
             proposal = state.step
 
-    def _step_with_retries(self, state: SimulatorState, t_next: float, path):
+    def _compiled_steps(self, state: SimulatorState, time: float, path, end):
+        """The equal steps of :meth:`advance_path` in one compiled call
+        (:meth:`moorline.kernels.dynamics.CompiledStepper.advance`); a step that fails there
+        is retried by :meth:`_step_with_retries` and the compiled call goes on after it,
+        so that states, results and work counts are those of the step-by-step loop, bit
+        for bit. The final state and (tension, node force, embedded fraction, iterations,
+        residual) of the last step."""
+        start, span = state.time, time - state.time
+        n = max(1, math.ceil(span / self.dt_max * (1 - 1e-12)))
+        times = [start + span * k / n for k in range(n)]
+        times.append(time)
+        motions = np.empty((n, 3, 3))
+        for k in range(n):
+            motion = path(times[k + 1]) if k < n - 1 else end
+            motions[k, 0], motions[k, 1], motions[k, 2] = motion
+        stats, stepper, first = self.stats, self._step, 0
+        while True:
+            (converged, done, state, iterations, residual, evaluations, factorisations,
+             node_force, tension, fraction) = stepper.advance(
+                self.scheme, state, times[first:], motions[first:], self._settings[0])
+            stats.evaluations += evaluations
+            stats.factorisations += factorisations
+            if done:
+                stats.took(span / n, done)
+            if converged:
+                return state, (tension, node_force, fraction, iterations, residual)
+            failed = first + done + 1          # the step to times[failed] failed
+            state, outcome, pieces = self._step_with_retries(
+                state, times[failed], path,
+                ConvergenceError(f"Newton did not converge at t = {times[failed]:.6g} s",
+                                 iterations=iterations, residual=residual,
+                                 time=times[failed]))
+            stats.took(span / n / pieces, pieces)
+            if failed == n:
+                return state, (outcome.tension, outcome.node_force,
+                               outcome.embedded_fraction, outcome.iterations,
+                               outcome.residual)
+            first = failed
+
+    def _step_with_retries(self, state: SimulatorState, t_next: float, path,
+                           failed: ConvergenceError | None = None):
         """One step; on failure retried as 2, 4, ... substeps up to ``max_halvings`` times.
-        The new state, the last substep's outcome and the number of substeps."""
-        error = None
-        for halving in range(self.max_halvings + 1):
+        The new state, the last substep's outcome and the number of substeps. ``failed``:
+        the failure of the first try, made already (its work counted)."""
+        error = failed
+        if failed is not None:
+            self.stats.retried_steps += 1
+        for halving in range(0 if failed is None else 1, self.max_halvings + 1):
             pieces = 2 ** halving
             trial = state
             try:
@@ -328,11 +386,29 @@ class LineSimulator:
         return out.state, out
 
     def _result_of(self, state: SimulatorState, tension: np.ndarray, node_force: np.ndarray,
-                   fraction: np.ndarray, iterations: int, residual: float) -> LineResult:
-        return line_result(state.positions, tension, node_force, fraction, self.mesh.length,
-                           self.model.environment.mudline, iterations=iterations,
+                   fraction: np.ndarray, iterations: int, residual: float,
+                   owned: bool = False) -> LineResult:
+        """The result of a solved state; ``owned``: the state and the arrays are fresh
+        from the compiled advance, written by nobody later (no copies for the result's
+        derived fields, :func:`moorline.results.line_result`)."""
+        return line_result(state.positions, tension, node_force, fraction, self._unstretched,
+                           self._mudline, owned=owned, iterations=iterations,
                            residual=residual, time=state.time,
                            velocities=state.velocities.copy())
+
+    def _within_reach(self, point) -> bool:
+        """Whether ``point`` passes :meth:`LineModel.check_fairlead` for sure (finite,
+        above the mudline, within reach, off the padeye), in plain floats; False sends it
+        to the model's check for its verdict and message."""
+        if type(point) is not np.ndarray or point.shape != (3,):
+            return False
+        x, y, z = point.tolist()
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)) \
+                or z <= self._mudline:
+            return False
+        ax, ay, az = self._anchor
+        chord2 = (x - ax) ** 2 + (y - ay) ** 2 + (z - az) ** 2
+        return self._chord_range[0] < chord2 < self._chord_range[1]
 
     def _evaluate(self, state: SimulatorState) -> LineResult:
         """Result of a restored state (the loads at its positions and velocities)."""
@@ -342,6 +418,11 @@ class LineSimulator:
         node_force = forces.total - np.einsum("nij,nj->ni", forces.mass, state.accelerations)
         return self._result_of(state, forces.tension, node_force, forces.embedment.fraction,
                                0, 0.0)
+
+
+#: The step of :class:`LineSimulator` (a subclass or test that replaces it gets every
+#: step through its own instead of the compiled advance).
+_NEWTON_STEP = LineSimulator._newton_step
 
 
 def _memo(path, time: float, end, t: float):

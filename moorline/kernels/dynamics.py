@@ -1,5 +1,11 @@
-"""Python face of the compiled step: :func:`newton_step` takes and returns what
-:func:`moorline.dynamics.step.newton_step` does."""
+"""Python face of the compiled steps: :class:`CompiledStepper` solves one step as
+:func:`moorline.dynamics.step.newton_step` does (the same arguments and outcome), and all
+the equal steps of an ``advance`` in one compiled call (:meth:`CompiledStepper.advance`).
+
+The states it returns are views of one packed array per call (positions, velocities,
+accelerations and soil forces, :func:`moorline.kernels.step.advance_steps`), fresh each
+call: no later step writes into them. The workspace is the stepper's and is reused.
+"""
 from __future__ import annotations
 
 import numpy as np
@@ -11,43 +17,83 @@ from .line import KernelLine, kernel_array
 
 
 class CompiledStepper:
-    """One step by :func:`moorline.kernels.step.newton_step` (as the numpy reference
+    """Steps by :func:`moorline.kernels.step.advance_steps` (as the numpy reference
     :func:`moorline.dynamics.step.newton_step`, called with the same arguments but the
-    assembler), keeping the packed scheme and settings of the last call."""
+    assembler), with the packed scheme and settings of each (scheme, settings) met and a
+    workspace of its own."""
 
     def __init__(self, line: KernelLine):
+        from .step import workspace
         self.line = line
+        self.nodes = len(line.node)
         self._packed: dict = {}
+        self._workspace = workspace(self.nodes)
+        self._last: tuple[SimulatorState | None, np.ndarray | None] = (None, None)
 
     def _pack(self, scheme: Scheme, settings: StepSettings) -> tuple[np.ndarray, np.ndarray]:
-        key = (scheme, settings)
+        key = (id(scheme), id(settings))         # hashing the dataclasses costs microseconds
         packed = self._packed.get(key)
-        if packed is None:
+        if packed is None or packed[2] is not scheme or packed[3] is not settings:
             damped = -1 if settings.damped_after is None else settings.damped_after
             packed = (np.array([scheme.alpha_m, scheme.alpha_f, scheme.beta, scheme.gamma]),
                       np.array([settings.tolerance, settings.max_iterations,
-                                settings.max_step, damped], dtype=float))
+                                settings.max_step, damped], dtype=float), scheme, settings)
             self._packed[key] = packed
-        return packed
+        return packed[0], packed[1]
+
+    def packed_state(self, state: SimulatorState) -> np.ndarray:
+        """``state`` as the (4 n - 1, 3) array the kernel takes (the one it came in when
+        this stepper made it, else a packed copy)."""
+        last, packed = self._last
+        if state is last:
+            return packed
+        return kernel_array(np.concatenate((state.positions, state.velocities,
+                                            state.accelerations, state.soil)))
+
+    def unpacked(self, time: float, packed: np.ndarray, step: float = 0.0,
+                 error: float = 1.0) -> SimulatorState:
+        """The state at ``time`` of a packed array, with the controller fields given."""
+        n = self.nodes
+        state = SimulatorState(time, packed[:n], packed[n:2 * n], packed[2 * n:3 * n],
+                               packed[3 * n:], step, error)
+        self._last = (state, packed)
+        return state
+
+    def advance(self, scheme: Scheme, state: SimulatorState, times: list[float],
+                motions: np.ndarray, settings: StepSettings, keep: bool = True):
+        """Steps from ``state`` (at ``times[0]``) to ``times[1]``, ... ``times[-1]``,
+        ``motions[k]`` (3, 3) the fairlead's position, velocity and acceleration at the
+        end of step k.
+
+        Returns (converged, steps done, the state after them (at ``times[done]``; the
+        controller fields of ``state`` when ``keep``, else none), iterations, residual,
+        evaluations,
+        factorisations, node force, tension, embedded fraction (of the last step)).
+        """
+        from .step import CONVERGED, advance_steps
+        line = self.line
+        n = self.nodes
+        coefficients, packed = self._pack(scheme, settings)
+        out = np.empty((4 * n - 1, 3))
+        node_force, lines = np.empty((n, 3)), np.empty((2, n - 1))
+        status, done, iterations, residual, evaluations, factorisations = advance_steps(
+            self.packed_state(state), np.array(times), motions, coefficients, packed,
+            line.seg, line.node, line.par, line.cz, line.cvel, out, node_force, lines[0],
+            lines[1], *self._workspace)
+        new = (self.unpacked(times[done], out, state.step, state.error) if keep
+               else self.unpacked(times[done], out))
+        return (status == CONVERGED, done, new, iterations, residual, evaluations,
+                factorisations, node_force, lines[0], lines[1])
 
     def __call__(self, scheme: Scheme, state: SimulatorState, t1: float,
                  fairlead: tuple[np.ndarray, np.ndarray, np.ndarray],
                  settings: StepSettings) -> StepOutcome:
-        from .step import CONVERGED, newton_step as kernel
-        line = self.line
-        n = len(state.positions)
-        y1, v1, a1 = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
-        soil1, node_force = np.empty((n - 1, 3)), np.empty((n, 3))
-        tension, fraction = np.empty(n - 1), np.empty(n - 1)
-        motion = np.empty((3, 3))
-        motion[0], motion[1], motion[2] = fairlead
-        coefficients, packed = self._pack(scheme, settings)
-        status, iterations, residual, evaluations, factorisations = kernel(
-            kernel_array(state.positions), kernel_array(state.velocities),
-            kernel_array(state.accelerations), kernel_array(state.soil),
-            t1 - state.time, motion, coefficients, packed, line.seg, line.node, line.par,
-            line.cz, line.cvel, y1, v1, a1, soil1, node_force, tension, fraction)
-        if status != CONVERGED:
+        motion = np.empty((1, 3, 3))
+        motion[0, 0], motion[0, 1], motion[0, 2] = fairlead
+        (converged, _, new, iterations, residual, evaluations, factorisations, node_force,
+         tension, fraction) = self.advance(scheme, state, [state.time, t1], motion, settings,
+                                           keep=False)
+        if not converged:
             return StepOutcome(False, None, iterations, residual, evaluations, factorisations)
-        return StepOutcome(True, SimulatorState(t1, y1, v1, a1, soil1), iterations, residual,
-                           evaluations, factorisations, node_force, tension, fraction)
+        return StepOutcome(True, new, iterations, residual, evaluations, factorisations,
+                           node_force, tension, fraction)

@@ -56,9 +56,11 @@ def embedment(y, seg, par, fraction, strength, dstrength):
                 any_below = True
                 break
     if not any_below:
-        fraction[:] = 0.0
-        strength[:] = 0.0
-        dstrength[:, :] = 0.0
+        for j in range(n_seg):
+            fraction[j] = 0.0
+            strength[j] = 0.0
+            dstrength[j, 0] = 0.0
+            dstrength[j, 1] = 0.0
         return
     k = par[SU_K]
     for j in range(n_seg):
@@ -166,6 +168,24 @@ def _seabed(y, v, node, par, damped, effect, jy_d, jv_d):
             jv_d[i, 2, 2] += -damping
 
 
+@inlined
+def zero3(a):
+    """``a[:, :, :] = 0`` for a C-contiguous (m, 3, 3) or (m, n, 3) array, as a plain loop
+    (numba's slice assignment walks the array element by element, 5x slower)."""
+    for i in range(a.shape[0]):
+        for p in range(a.shape[1]):
+            for q in range(a.shape[2]):
+                a[i, p, q] = 0.0
+
+
+@inlined
+def zero2(a):
+    """``a[:, :] = 0`` as a plain loop (see :func:`zero3`)."""
+    for i in range(a.shape[0]):
+        for p in range(a.shape[1]):
+            a[i, p] = 0.0
+
+
 @kernel
 def dynamic_loads(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
                   delta, length, tau, fraction, strength, dstrength,
@@ -176,33 +196,42 @@ def dynamic_loads(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
     the nodal force of the tension, weight, drag, soil and seabed; ``force`` their total;
     dF/dy in ``jy_*``, dF/dv in ``jv_*``; ``mass`` (n_nodes, 3, 3); ``soil1`` the
     return-mapped segment soil forces (the slider state, zero without soil).
+    (:func:`dynamic_loads_into` with its scratch arrays allocated here.)
     """
+    dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel, delta, length, tau,
+                       fraction, strength, dstrength, tension, effect, force, jy_d, jy_u,
+                       jy_l, jv_d, jv_u, jv_l, mass, soil1, np.empty((len(y), 3, 3)),
+                       np.empty((4, 3, 3)), np.empty((5, 3)))
+
+
+@kernel
+def dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
+                       delta, length, tau, fraction, strength, dstrength,
+                       tension, effect, force, jy_d, jy_u, jy_l, jv_d, jv_u, jv_l, mass, soil1,
+                       tmp, s33, s3):
+    """:func:`dynamic_loads` with its scratch arrays given (a Newton step allocates
+    nothing): ``tmp`` (n_nodes, 3, 3), ``s33`` (4, 3, 3), ``s3`` (5, 3)."""
     n_seg = len(length)
     n = n_seg + 1
     geometry(y, delta, length, tau)
     embedment(y, seg, par, fraction, strength, dstrength)
-    effect[:, :, :] = 0.0
-    jy_d[:, :, :] = 0.0
-    jy_u[:, :, :] = 0.0
-    jy_l[:, :, :] = 0.0
-    jv_d[:, :, :] = 0.0
-    jv_u[:, :, :] = 0.0
-    jv_l[:, :, :] = 0.0
-    mass[:, :, :] = 0.0
-    soil1[:, :] = 0.0
+    zero3(effect)
+    zero3(jy_d)
+    zero3(jy_u)
+    zero3(jy_l)
+    zero3(jv_d)
+    zero3(jv_u)
+    zero3(jv_l)
+    zero3(mass)
+    zero2(soil1)
     damped = par[DAMPED] != 0.0
     rho = par[RHO]
     has_soil = par[HAS_SOIL] != 0.0
-    tmp = np.zeros((n, 3, 3))
-    k = np.empty((3, 3))
-    kt = np.empty((3, 3))
-    tt = np.empty((3, 3))
-    pr = np.empty((3, 3))
-    u = np.zeros(3)
-    vn = np.empty(3)
-    w = np.empty(3)
-    tn = np.empty(3)
-    sg = np.empty(3)
+    zero3(tmp)
+    k, kt, tt, pr = s33[0], s33[1], s33[2], s33[3]
+    u, vn, w, tn, sg = s3[0], s3[1], s3[2], s3[3], s3[4]
+    for p in range(3):
+        u[p] = 0.0
     # tension (Eq. 2-3, 15-17) into the Jacobian accumulators first
     for j in range(n_seg):
         ln, ea, c = seg[j, L], seg[j, EA], seg[j, DAMP]
@@ -272,7 +301,7 @@ def dynamic_loads(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
             mass[i, p, p] += node[i, MASS]
     _accumulate(jv_d, tmp)
     if has_soil:
-        tmp[:, :, :] = 0.0
+        zero3(tmp)
         # elastic-perfectly-plastic sliders (Eq. 30-31)
         slip = par[SLIP]
         for j in range(n_seg):

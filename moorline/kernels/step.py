@@ -13,9 +13,9 @@ import numpy as np
 
 from ..dynamics.step import STATE_PASSES
 from ..newton import MIN_DAMPING, REVERSAL_COSINE
-from .jit import kernel
+from .jit import inlined, kernel
 from .layout import EA, HAS_SOIL, HEAVIEST, L
-from .loads import add_spring, dot3, dynamic_loads
+from .loads import add_spring, dot3, dynamic_loads_into, zero2, zero3
 from .lu import factor, solve
 
 # status codes of newton_step
@@ -75,6 +75,23 @@ def _capped(step, max_step):
     return _norm(step)
 
 
+#: Workspace of a step (:func:`workspace`): how many arrays of each shape it stacks.
+N_W33N, N_W33S, N_W3N, N_W3S = 7, 12, 24, 6
+
+
+@kernel
+def workspace(n):
+    """The workspace arrays of :func:`step_into` and :func:`advance_steps` for a line of
+    ``n`` nodes (a simulator allocates them once and reuses them; nothing in them carries
+    over from one step to the next)."""
+    n_seg = n - 1
+    m1 = max(n - 2, 1)
+    return (np.empty((N_W33N, n, 3, 3)), np.empty((N_W33S, n_seg, 3, 3)),
+            np.empty((N_W3N, n, 3)), np.empty((N_W3S, n_seg, 3)), np.empty((2, n_seg)),
+            np.empty((n_seg, 2)), np.empty((m1, 3), dtype=np.int64),
+            np.empty((2, n_seg), dtype=np.bool_), np.empty((5, 3, 3)), np.empty((5, 3)))
+
+
 @kernel
 def newton_step(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
                 seg, node, par, cz, cvel,
@@ -86,59 +103,126 @@ def newton_step(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
     (node_force = F - M a at the end, tension, embedded fraction).
 
     Returns (status, iterations, largest residual, evaluations, factorisations).
+    (:func:`advance_steps` for one step, in a workspace allocated here.)
     """
+    n = y0.shape[0]
+    state0 = np.empty((4 * n - 1, 3))
+    _pack(y0, v0, a0, soil0, state0)
+    state1 = np.empty((4 * n - 1, 3))
+    times = np.empty(2)
+    times[0], times[1] = 0.0, dt
+    motions = np.empty((1, 3, 3))
+    for p in range(3):
+        for q in range(3):
+            motions[0, p, q] = fairlead[p, q]
+    w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags, s33, s3 = workspace(n)
+    status, _, iterations, residual, evaluations, factorisations = advance_steps(
+        state0, times, motions, scheme, settings, seg, node, par, cz, cvel, state1,
+        node_force, tension, fraction, w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags,
+        s33, s3)
+    if status == CONVERGED:
+        for i in range(n):
+            for p in range(3):
+                y1[i, p] = state1[i, p]
+                v1[i, p] = state1[n + i, p]
+                a1[i, p] = state1[2 * n + i, p]
+        for j in range(n - 1):
+            for p in range(3):
+                soil1[j, p] = state1[3 * n + j, p]
+    return status, iterations, residual, evaluations, factorisations
+
+
+@inlined
+def _pack(y, v, a, soil, state):
+    """Copy a state into the packed (4 n - 1, 3) array of :func:`advance_steps`."""
+    n = y.shape[0]
+    for i in range(n):
+        for p in range(3):
+            state[i, p] = y[i, p]
+            state[n + i, p] = v[i, p]
+            state[2 * n + i, p] = a[i, p]
+    for j in range(n - 1):
+        for p in range(3):
+            state[3 * n + j, p] = soil[j, p]
+
+
+@kernel
+def advance_steps(state0, times, motions, scheme, settings, seg, node, par, cz, cvel,
+                  state1, node_force, tension, fraction,
+                  w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags, s33, s3):
+    """Steps from ``times[0]`` to ``times[1]``, ... ``times[-1]`` [s], the fairlead's
+    position, velocity and acceleration at the end of step k in ``motions[k]`` (3, 3):
+    :func:`step_into` in a loop, one compiled call for all the steps of an ``advance``.
+
+    ``state0`` and ``state1`` (4 n - 1, 3) pack a state: positions, velocities,
+    accelerations (n rows each) and the segment soil forces (n - 1 rows). On success
+    ``state1`` is the state at ``times[-1]`` and the result arrays are those of the last
+    step; when a step fails, ``state1`` is the state at its start (the end of the steps
+    done) and the caller takes over.
+
+    Returns (status, steps done, iterations and largest residual of the last step tried,
+    evaluations, factorisations of all the steps tried).
+    """
+    n = (state0.shape[0] + 1) // 4
+    steps = len(times) - 1
+    evaluations = 0
+    factorisations = 0
+    status, iterations, residual = CONVERGED, 0, 0.0
+    y0, v0, a0, soil0 = state0[:n], state0[n:2 * n], state0[2 * n:3 * n], state0[3 * n:]
+    done = 0
+    for k in range(steps):
+        if k == steps - 1:
+            y1, v1, a1, soil1 = state1[:n], state1[n:2 * n], state1[2 * n:3 * n], state1[3 * n:]
+        else:
+            b = 3 * (k % 2)                 # alternate buffers: a step never writes its input
+            y1, v1, a1 = w3n[18 + b], w3n[19 + b], w3n[20 + b]
+            soil1 = w3s[4 + k % 2]
+        status, iterations, residual, ev, fa = step_into(
+            y0, v0, a0, soil0, times[k + 1] - times[k], motions[k], scheme, settings, seg,
+            node, par, cz, cvel, y1, v1, a1, soil1, node_force, tension, fraction, w33n,
+            w33s, w3n, w3s, w1s, dstrength, piv, flags, s33, s3)
+        evaluations += ev
+        factorisations += fa
+        if status != CONVERGED:               # y0 .. soil0 are never state1's rows
+            _pack(y0, v0, a0, soil0, state1)
+            break
+        done += 1
+        y0, v0, a0, soil0 = y1, v1, a1, soil1
+    return status, done, iterations, residual, evaluations, factorisations
+
+
+@kernel
+def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
+              seg, node, par, cz, cvel,
+              y1, v1, a1, soil1, node_force, tension, fraction,
+              w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags, s33, s3):
+    """:func:`newton_step` in the workspace of :func:`workspace` (a step allocates
+    nothing)."""
     n = y0.shape[0]
     n_seg = n - 1
     m = n - 2
+    m1 = max(m, 1)
     alpha_m, alpha_f, beta, gamma = scheme[0], scheme[1], scheme[2], scheme[3]
     tol, max_it, max_step = settings[TOL], int(settings[MAX_IT]), settings[MAX_STEP]
     damped_after = int(settings[DAMPED_AFTER])
     heaviest = par[HEAVIEST]
     has_soil = par[HAS_SOIL] != 0.0
-    # workspace
-    delta = np.empty((n_seg, 3))
-    length = np.empty(n_seg)
-    tau = np.empty((n_seg, 3))
-    strength = np.empty(n_seg)
-    dstrength = np.empty((n_seg, 2))
-    effect = np.empty((5, n, 3))
-    force = np.empty((n, 3))
-    jy_d = np.empty((n, 3, 3))
-    jy_u = np.empty((n_seg, 3, 3))
-    jy_l = np.empty((n_seg, 3, 3))
-    jv_d = np.empty((n, 3, 3))
-    jv_u = np.empty((n_seg, 3, 3))
-    jv_l = np.empty((n_seg, 3, 3))
-    mass = np.empty((n, 3, 3))
-    j_d = np.empty((n, 3, 3))
-    j_u = np.empty((n_seg, 3, 3))
-    j_l = np.empty((n_seg, 3, 3))
-    s_d = np.empty((n, 3, 3))
-    s_u = np.empty((n_seg, 3, 3))
-    s_l = np.empty((n_seg, 3, 3))
-    c_d = np.empty((n, 3, 3))
-    c_u = np.empty((n_seg, 3, 3))
-    c_l = np.empty((n_seg, 3, 3))
-    lu = np.empty((max(m, 1), 3, 3))
-    piv = np.empty((max(m, 1), 3), dtype=np.int64)
-    w = np.empty((max(m, 1), 3, 3))
-    res = np.empty((m, 3))
-    rhs = np.empty((m, 3))
-    step = np.empty((m, 3))
-    prev = np.empty((m, 3))
-    trial = np.empty((m, 3))
-    change = np.empty((n, 3))
-    y_g = np.empty((n, 3))
-    v_g = np.empty((n, 3))
-    a_g = np.empty((n, 3))
-    mid0 = np.empty((n_seg, 3))
-    mid_disp = np.empty((n_seg, 3))
-    pred = np.empty((n, 3))
-    y_it = np.empty((n, 3))
-    y_base = np.empty((n, 3))
-    assumed = np.empty(n_seg, dtype=np.bool_)
-    after = np.empty(n_seg, dtype=np.bool_)
-    k = np.empty((3, 3))
+    # workspace views
+    jy_d, jv_d, mass, j_d, s_d, c_d, tmp = (w33n[0], w33n[1], w33n[2], w33n[3], w33n[4],
+                                            w33n[5], w33n[6])
+    jy_u, jy_l, jv_u, jv_l = w33s[0], w33s[1], w33s[2], w33s[3]
+    j_u, j_l, s_u, s_l, c_u, c_l = w33s[4], w33s[5], w33s[6], w33s[7], w33s[8], w33s[9]
+    lu, w = w33s[10][:m1], w33s[11][:m1]
+    effect = w3n[0:5]
+    force, change, y_g, v_g, a_g = w3n[5], w3n[6], w3n[7], w3n[8], w3n[9]
+    pred, y_it, y_base = w3n[10], w3n[11], w3n[12]
+    res, rhs, step, prev, trial = (w3n[13][:m], w3n[14][:m], w3n[15][:m], w3n[16][:m],
+                                   w3n[17][:m])
+    delta, tau, mid0, mid_disp = w3s[0], w3s[1], w3s[2], w3s[3]
+    length, strength = w1s[0], w1s[1]
+    assumed, after = flags[0], flags[1]
+    k = s33[4]
+    piv = piv[:m1]
 
     for j in range(n_seg):
         for p in range(3):
@@ -170,7 +254,7 @@ def newton_step(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
                       gamma, wf, wm, fairlead, seg, node, par, cz, cvel, a1, v1, y_g, v_g,
                       a_g, mid_disp, delta, length, tau, fraction, strength, dstrength,
                       tension, effect, force, jy_d, jy_u, jy_l, jv_d, jv_u, jv_l, mass,
-                      soil1, res)
+                      soil1, res, tmp, s33, s3)
             evaluations += 1
             need_eval = False
         res_max = _largest(res) if m > 0 else 0.0
@@ -214,7 +298,7 @@ def newton_step(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
                           gamma, wf, wm, fairlead, seg, node, par, cz, cvel, a1, v1, y_g,
                           v_g, a_g, mid_disp, delta, length, tau, fraction, strength,
                           dstrength, tension, effect, force, jy_d, jy_u, jy_l, jv_d, jv_u,
-                          jv_l, mass, soil1, res)
+                          jv_l, mass, soil1, res, tmp, s33, s3)
                 evaluations += 1
                 for i in range(m):
                     for p in range(3):
@@ -303,9 +387,9 @@ def newton_step(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
         for j in range(n_seg):
             for p in range(3):
                 mid_disp[j, p] = 0.5 * (y1[j, p] + y1[j + 1, p]) - mid0[j, p]
-        dynamic_loads(y1, v1, soil0, mid_disp, seg, node, par, cz, cvel, delta, length,
-                      tau, fraction, strength, dstrength, tension, effect, force, jy_d, jy_u,
-                      jy_l, jv_d, jv_u, jv_l, mass, soil1)
+        dynamic_loads_into(y1, v1, soil0, mid_disp, seg, node, par, cz, cvel, delta,
+                           length, tau, fraction, strength, dstrength, tension, effect, force,
+                           jy_d, jy_u, jy_l, jv_d, jv_u, jv_l, mass, soil1, tmp, s33, s3)
         evaluations += 1
     if not has_soil:
         for j in range(n_seg):
@@ -322,7 +406,7 @@ def newton_step(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
 def _evaluate(y1, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f, gamma, wf, wm,
               fairlead, seg, node, par, cz, cvel, a1, v1, y_g, v_g, a_g, mid_disp, delta,
               length, tau, fraction, strength, dstrength, tension, effect, force, jy_d, jy_u,
-              jy_l, jv_d, jv_u, jv_l, mass, soil1, res):
+              jy_l, jv_d, jv_u, jv_l, mass, soil1, res, tmp, s33, s3):
     """The step's residual at end positions y1 (dynamics.step._StepProblem.evaluate)."""
     n = y1.shape[0]
     for i in range(n):
@@ -346,9 +430,9 @@ def _evaluate(y1, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f, gamm
     for j in range(n - 1):
         for p in range(3):
             mid_disp[j, p] = 0.5 * (y_g[j, p] + y_g[j + 1, p]) - mid0[j, p]
-    dynamic_loads(y_g, v_g, soil0, mid_disp, seg, node, par, cz, cvel, delta, length, tau,
-                  fraction, strength, dstrength, tension, effect, force, jy_d, jy_u, jy_l,
-                  jv_d, jv_u, jv_l, mass, soil1)
+    dynamic_loads_into(y_g, v_g, soil0, mid_disp, seg, node, par, cz, cvel, delta, length,
+                       tau, fraction, strength, dstrength, tension, effect, force, jy_d, jy_u,
+                       jy_l, jv_d, jv_u, jv_l, mass, soil1, tmp, s33, s3)
     for i in range(n - 2):
         for p in range(3):
             r = i + 1
@@ -378,10 +462,10 @@ def _floor(diag, out):
 def _model_change(seg, length, tau, tension, assumed, change, c_d, c_u, c_l, k):
     """Nodal force and dF/dy change of the segments modelled in the state ``assumed``
     instead of their own (:func:`moorline.forces.tension.tension_model_change`)."""
-    change[:, :] = 0.0
-    c_d[:, :, :] = 0.0
-    c_u[:, :, :] = 0.0
-    c_l[:, :, :] = 0.0
+    zero2(change)
+    zero3(c_d)
+    zero3(c_u)
+    zero3(c_l)
     for j in range(len(length)):
         taut = tension[j] > 0.0
         on = assumed[j] and not taut
