@@ -186,6 +186,25 @@ def zero2(a):
             a[i, p] = 0.0
 
 
+@inlined
+def add_spring_upper(diag, upper, j, k):
+    """:func:`add_spring` for a symmetric matrix kept as its diagonal and upper blocks
+    (the lower ones equal the upper: every block the dynamics add is symmetric)."""
+    for p in range(3):
+        for q in range(3):
+            diag[j, p, q] -= k[p, q]
+            diag[j + 1, p, q] -= k[p, q]
+            upper[j, p, q] += k[p, q]
+
+
+@inlined
+def _copy3(source, target):
+    for i in range(source.shape[0]):
+        for p in range(3):
+            for q in range(3):
+                target[i, p, q] = source[i, p, q]
+
+
 @kernel
 def dynamic_loads(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
                   delta, length, tau, fraction, strength, dstrength,
@@ -196,21 +215,31 @@ def dynamic_loads(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
     the nodal force of the tension, weight, drag, soil and seabed; ``force`` their total;
     dF/dy in ``jy_*``, dF/dv in ``jv_*``; ``mass`` (n_nodes, 3, 3); ``soil1`` the
     return-mapped segment soil forces (the slider state, zero without soil).
-    (:func:`dynamic_loads_into` with its scratch arrays allocated here.)
+    (:func:`dynamic_loads_into` with its scratch arrays allocated here; the lower blocks
+    are copies of the upper ones.)
     """
+    n = len(y)
     dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel, delta, length, tau,
                        fraction, strength, dstrength, tension, effect, force, jy_d, jy_u,
-                       jy_l, jv_d, jv_u, jv_l, mass, soil1, np.empty((len(y), 3, 3)),
+                       jv_d, jv_u, mass, soil1, np.empty((n, 3, 3)), np.empty((n, 3, 3)),
                        np.empty((4, 3, 3)), np.empty((5, 3)))
+    _copy3(jy_u, jy_l)
+    _copy3(jv_u, jv_l)
 
 
 @kernel
 def dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
                        delta, length, tau, fraction, strength, dstrength,
-                       tension, effect, force, jy_d, jy_u, jy_l, jv_d, jv_u, jv_l, mass, soil1,
-                       tmp, s33, s3):
+                       tension, effect, force, jy_d, jy_u, jv_d, jv_u, mass, soil1,
+                       tmp, tmp_soil, s33, s3):
     """:func:`dynamic_loads` with its scratch arrays given (a Newton step allocates
-    nothing): ``tmp`` (n_nodes, 3, 3), ``s33`` (4, 3, 3), ``s3`` (5, 3)."""
+    nothing): ``tmp``, ``tmp_soil`` (n_nodes, 3, 3), ``s33`` (4, 3, 3), ``s3`` (5, 3).
+
+    dF/dy and dF/dv are symmetric (every segment adds symmetric blocks, the same to the
+    upper and the lower one): only their diagonal and upper blocks are written. One pass
+    over the segments adds each one's tension, drag, added mass and soil, in the order
+    (and so with the sums) of an effect-by-effect assembly.
+    """
     n_seg = len(length)
     n = n_seg + 1
     geometry(y, delta, length, tau)
@@ -218,22 +247,29 @@ def dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
     zero3(effect)
     zero3(jy_d)
     zero3(jy_u)
-    zero3(jy_l)
     zero3(jv_d)
     zero3(jv_u)
-    zero3(jv_l)
     zero3(mass)
     zero2(soil1)
     damped = par[DAMPED] != 0.0
     rho = par[RHO]
     has_soil = par[HAS_SOIL] != 0.0
+    has_current = par[HAS_CURRENT] != 0.0
+    has_cat = par[HAS_CAT] != 0.0
     zero3(tmp)
+    if has_soil:
+        zero3(tmp_soil)
     k, kt, tt, pr = s33[0], s33[1], s33[2], s33[3]
     u, vn, w, tn, sg = s3[0], s3[1], s3[2], s3[3], s3[4]
     for p in range(3):
         u[p] = 0.0
-    # tension (Eq. 2-3, 15-17) into the Jacobian accumulators first
+    slip = par[SLIP]
     for j in range(n_seg):
+        for p in range(3):
+            for q in range(3):
+                tt[p, q] = tau[j, p] * tau[j, q]
+                pr[p, q] = (1.0 if p == q else 0.0) - tt[p, q]
+        # tension (Eq. 2-3, 15-17): its nodal forces and K = axial tau tau^T + (T/l) pr
         ln, ea, c = seg[j, L], seg[j, EA], seg[j, DAMP]
         strain = length[j] / ln - 1.0
         t = ea * max(strain, 0.0)
@@ -250,20 +286,23 @@ def dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
         axial = (ea if active else 0.0) / ln
         if damped:
             axial += (c * rate / TENSION_ONSET if fading else 0.0) / ln
-        _pull(j, t, axial, length, tau, tt, pr, k, effect, jy_d, jy_u, jy_l)
+        geo = t / length[j]
+        for p in range(3):
+            for q in range(3):
+                k[p, q] = axial * tt[p, q] + geo * pr[p, q]
+        add_spring_upper(jy_d, jy_u, j, k)
+        for p in range(3):
+            effect[0, j, p] += t * tau[j, p]
+            effect[0, j + 1, p] -= t * tau[j, p]
         if damped:
             cc = (onset if active else 0.0) * c / ln
             for p in range(3):
                 for q in range(3):
                     k[p, q] = cc * tt[p, q]
-            add_spring(jv_d, jv_u, jv_l, j, k)
-    # weight (Eq. 4)
-    for i in range(n):
-        effect[1, i, 2] = -node[i, WEIGHT]
-    # drag (Eq. 5) and added mass (Eq. 7)
-    for j in range(n_seg):
+            add_spring_upper(jv_d, jv_u, j, k)
+        # drag (Eq. 5) and added mass (Eq. 7)
         wet = 1.0 - fraction[j]
-        if par[HAS_CURRENT] != 0.0:
+        if has_current:
             _current(cz, cvel, 0.5 * (y[j, 2] + y[j + 1, 2]), u)
         for p in range(3):
             w[p] = u[p] - 0.5 * (v[j, p] + v[j + 1, p])
@@ -283,59 +322,59 @@ def dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
         an, at = half_vol * seg[j, CAN], half_vol * seg[j, CAT]
         for p in range(3):
             for q in range(3):
-                tt[p, q] = tau[j, p] * tau[j, q]
-                pr[p, q] = (1.0 if p == q else 0.0) - tt[p, q]
                 d = -0.25 * (cn * (speed * pr[p, q] + vn[p] * vn[q] / safe)
                              + (2.0 * ct * avt) * tt[p, q])
                 tmp[j, p, q] += d
                 tmp[j + 1, p, q] += d
                 jv_u[j, p, q] += d
-                jv_l[j, p, q] += d
                 m = an * pr[p, q]
-                if par[HAS_CAT] != 0.0:
+                if has_cat:
                     m += at * tt[p, q]
                 mass[j, p, q] += m
                 mass[j + 1, p, q] += m
+        if not has_soil:
+            continue
+        # elastic-perfectly-plastic sliders (Eq. 30-31)
+        cap_t = par[E_T] * seg[j, DIAM] * strength[j]
+        cap_n = par[E_N] * par[NC_DYNAMIC] * seg[j, DIAM] * strength[j]
+        k_t, k_n = cap_t / slip, cap_n / slip
+        for p in range(3):
+            sg[p] = soil0[j, p] - k_t * mid_disp[j, p]
+            w[p] = soil0[j, p] - k_n * mid_disp[j, p]
+        trial_t = dot3(sg[0], sg[1], sg[2], tau[j, 0], tau[j, 1], tau[j, 2])
+        for p in range(3):
+            tn[p] = dot3(pr[p, 0], pr[p, 1], pr[p, 2], w[0], w[1], w[2])
+        f_t = min(max(trial_t, -cap_t), cap_t)
+        norm_n = math.sqrt(dot3(tn[0], tn[1], tn[2], tn[0], tn[1], tn[2]))
+        sliding = norm_n > cap_n
+        safe = norm_n if norm_n > 0 else 1.0
+        scale = cap_n / safe if sliding else 1.0
+        stick = 1.0 if abs(trial_t) < cap_t else 0.0
+        for p in range(3):
+            sg[p] = f_t * tau[j, p] + scale * tn[p]
+            soil1[j, p] = sg[p]
+            effect[3, j, p] += 0.5 * sg[p]
+            effect[3, j + 1, p] += 0.5 * sg[p]
+        for p in range(3):
+            for q in range(3):
+                radial = (tn[p] / safe) * (tn[q] / safe) if sliding else 0.0
+                kt[p, q] = 0.5 * (-(stick * k_t) * tt[p, q]
+                                  - (scale * k_n) * (pr[p, q] - radial))
+        # lumped half on each end node (:func:`_add_lumped` with dG/dy_a = dG/dy_b)
+        for p in range(3):
+            for q in range(3):
+                tmp_soil[j, p, q] += 0.5 * kt[p, q]
+                tmp_soil[j + 1, p, q] += 0.5 * kt[p, q]
+                jy_u[j, p, q] += 0.5 * kt[p, q]
+    # weight (Eq. 4)
+    for i in range(n):
+        effect[1, i, 2] = -node[i, WEIGHT]
     for i in range(n):
         for p in range(3):
             mass[i, p, p] += node[i, MASS]
     _accumulate(jv_d, tmp)
     if has_soil:
-        zero3(tmp)
-        # elastic-perfectly-plastic sliders (Eq. 30-31)
-        slip = par[SLIP]
-        for j in range(n_seg):
-            cap_t = par[E_T] * seg[j, DIAM] * strength[j]
-            cap_n = par[E_N] * par[NC_DYNAMIC] * seg[j, DIAM] * strength[j]
-            k_t, k_n = cap_t / slip, cap_n / slip
-            for p in range(3):
-                sg[p] = soil0[j, p] - k_t * mid_disp[j, p]
-                w[p] = soil0[j, p] - k_n * mid_disp[j, p]
-            trial_t = dot3(sg[0], sg[1], sg[2], tau[j, 0], tau[j, 1], tau[j, 2])
-            for p in range(3):
-                for q in range(3):
-                    tt[p, q] = tau[j, p] * tau[j, q]
-                    pr[p, q] = (1.0 if p == q else 0.0) - tt[p, q]
-            for p in range(3):
-                tn[p] = dot3(pr[p, 0], pr[p, 1], pr[p, 2], w[0], w[1], w[2])
-            f_t = min(max(trial_t, -cap_t), cap_t)
-            norm_n = math.sqrt(dot3(tn[0], tn[1], tn[2], tn[0], tn[1], tn[2]))
-            sliding = norm_n > cap_n
-            safe = norm_n if norm_n > 0 else 1.0
-            scale = cap_n / safe if sliding else 1.0
-            stick = 1.0 if abs(trial_t) < cap_t else 0.0
-            for p in range(3):
-                sg[p] = f_t * tau[j, p] + scale * tn[p]
-                soil1[j, p] = sg[p]
-                effect[3, j, p] += 0.5 * sg[p]
-                effect[3, j + 1, p] += 0.5 * sg[p]
-            for p in range(3):
-                for q in range(3):
-                    radial = (tn[p] / safe) * (tn[q] / safe) if sliding else 0.0
-                    kt[p, q] = 0.5 * (-(stick * k_t) * tt[p, q]
-                                      - (scale * k_n) * (pr[p, q] - radial))
-            _add_lumped(tmp, jy_u, jy_l, j, kt, kt)
-        _accumulate(jy_d, tmp)
+        _accumulate(jy_d, tmp_soil)
     else:
         _seabed(y, v, node, par, True, effect, jy_d, jv_d)
     for i in range(n):

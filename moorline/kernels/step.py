@@ -15,7 +15,7 @@ from ..dynamics.step import STATE_PASSES
 from ..newton import MIN_DAMPING, REVERSAL_COSINE
 from .jit import inlined, kernel
 from .layout import EA, HAS_SOIL, HEAVIEST, L
-from .loads import add_spring, dot3, dynamic_loads_into, zero2, zero3
+from .loads import add_spring_upper, dot3, dynamic_loads_into, zero2, zero3
 from .lu import factor, solve
 
 # status codes of newton_step
@@ -76,7 +76,7 @@ def _capped(step, max_step):
 
 
 #: Workspace of a step (:func:`workspace`): how many arrays of each shape it stacks.
-N_W33N, N_W33S, N_W3N, N_W3S = 7, 12, 24, 6
+N_W33N, N_W33S, N_W3N, N_W3S = 8, 7, 24, 6
 
 
 @kernel
@@ -208,11 +208,12 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
     heaviest = par[HEAVIEST]
     has_soil = par[HAS_SOIL] != 0.0
     # workspace views
-    jy_d, jv_d, mass, j_d, s_d, c_d, tmp = (w33n[0], w33n[1], w33n[2], w33n[3], w33n[4],
-                                            w33n[5], w33n[6])
-    jy_u, jy_l, jv_u, jv_l = w33s[0], w33s[1], w33s[2], w33s[3]
-    j_u, j_l, s_u, s_l, c_u, c_l = w33s[4], w33s[5], w33s[6], w33s[7], w33s[8], w33s[9]
-    lu, w = w33s[10][:m1], w33s[11][:m1]
+    # (the Newton matrix is symmetric: its lower blocks are the upper ones, see
+    # dynamic_loads_into)
+    jy_d, jv_d, mass, j_d, s_d, c_d, tmp, tmp_soil = (w33n[0], w33n[1], w33n[2], w33n[3],
+                                                      w33n[4], w33n[5], w33n[6], w33n[7])
+    jy_u, jv_u, j_u, s_u, c_u = w33s[0], w33s[1], w33s[2], w33s[3], w33s[4]
+    lu, w = w33s[5][:m1], w33s[6][:m1]
     effect = w3n[0:5]
     force, change, y_g, v_g, a_g = w3n[5], w3n[6], w3n[7], w3n[8], w3n[9]
     pred, y_it, y_base = w3n[10], w3n[11], w3n[12]
@@ -253,8 +254,8 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
             _evaluate(y_it, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f,
                       gamma, wf, wm, fairlead, seg, node, par, cz, cvel, a1, v1, y_g, v_g,
                       a_g, mid_disp, delta, length, tau, fraction, strength, dstrength,
-                      tension, effect, force, jy_d, jy_u, jy_l, jv_d, jv_u, jv_l, mass,
-                      soil1, res, tmp, s33, s3)
+                      tension, effect, force, jy_d, jy_u, jv_d, jv_u, mass, soil1, res,
+                      tmp, tmp_soil, s33, s3)
             evaluations += 1
             need_eval = False
         res_max = _largest(res) if m > 0 else 0.0
@@ -274,17 +275,16 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
             for p in range(3):
                 for q in range(3):
                     j_u[j, p, q] = jy_u[j, p, q] * wf + jv_u[j, p, q] * cv
-                    j_l[j, p, q] = jy_l[j, p, q] * wf + jv_l[j, p, q] * cv
         if damped_after >= 0 and iteration >= damped_after:
             # Deuflhard's natural monotonicity test (moorline.newton.damped_step)
             factorisations += 1
             _floor(j_d, s_d)
-            if not factor(s_d, j_u, j_l, lu, piv, w):
+            if not factor(s_d, j_u, j_u, lu, piv, w):
                 break
             for i in range(m):
                 for p in range(3):
                     rhs[i, p] = -res[i, p]
-            solve(j_l, lu, piv, w, rhs, step)
+            solve(j_u, lu, piv, w, rhs, step)
             size = _capped(step, max_step)
             for i in range(n):
                 for p in range(3):
@@ -297,26 +297,26 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
                 _evaluate(y_it, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f,
                           gamma, wf, wm, fairlead, seg, node, par, cz, cvel, a1, v1, y_g,
                           v_g, a_g, mid_disp, delta, length, tau, fraction, strength,
-                          dstrength, tension, effect, force, jy_d, jy_u, jy_l, jv_d, jv_u,
-                          jv_l, mass, soil1, res, tmp, s33, s3)
+                          dstrength, tension, effect, force, jy_d, jy_u, jv_d, jv_u, mass,
+                          soil1, res, tmp, tmp_soil, s33, s3)
                 evaluations += 1
                 for i in range(m):
                     for p in range(3):
                         rhs[i, p] = -res[i, p]
-                solve(j_l, lu, piv, w, rhs, trial)
+                solve(j_u, lu, piv, w, rhs, trial)
                 if _norm(trial) <= (1.0 - 0.25 * lam) * size or lam <= MIN_DAMPING:
                     break
                 lam = max(0.5 * lam, MIN_DAMPING)
             iteration += 1
             continue
         # plain correction, solved as an active set of taut and slack segments
-        if not factor(j_d, j_u, j_l, lu, piv, w):
+        if not factor(j_d, j_u, j_u, lu, piv, w):
             break
         factorisations += 1
         for i in range(m):
             for p in range(3):
                 rhs[i, p] = -res[i, p]
-        solve(j_l, lu, piv, w, rhs, step)
+        solve(j_u, lu, piv, w, rhs, step)
         for j in range(n_seg):
             assumed[j] = tension[j] > 0.0
         singular = False
@@ -338,7 +338,7 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
                 break
             for j in range(n_seg):
                 assumed[j] = after[j]
-            _model_change(seg, length, tau, tension, assumed, change, c_d, c_u, c_l, k)
+            _model_change(seg, length, tau, tension, assumed, change, c_d, c_u, k)
             for i in range(n):
                 for p in range(3):
                     for q in range(3):
@@ -347,15 +347,14 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
                 for p in range(3):
                     for q in range(3):
                         s_u[j, p, q] = j_u[j, p, q] + c_u[j, p, q] * wf
-                        s_l[j, p, q] = j_l[j, p, q] + c_l[j, p, q] * wf
-            if not factor(s_d, s_u, s_l, lu, piv, w):
+            if not factor(s_d, s_u, s_u, lu, piv, w):
                 singular = True
                 break
             factorisations += 1
             for i in range(m):
                 for p in range(3):
                     rhs[i, p] = -(res[i, p] + change[i + 1, p])
-            solve(s_l, lu, piv, w, rhs, step)
+            solve(s_u, lu, piv, w, rhs, step)
         if singular:
             break
         if has_prev:
@@ -389,7 +388,7 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
                 mid_disp[j, p] = 0.5 * (y1[j, p] + y1[j + 1, p]) - mid0[j, p]
         dynamic_loads_into(y1, v1, soil0, mid_disp, seg, node, par, cz, cvel, delta,
                            length, tau, fraction, strength, dstrength, tension, effect, force,
-                           jy_d, jy_u, jy_l, jv_d, jv_u, jv_l, mass, soil1, tmp, s33, s3)
+                           jy_d, jy_u, jv_d, jv_u, mass, soil1, tmp, tmp_soil, s33, s3)
         evaluations += 1
     if not has_soil:
         for j in range(n_seg):
@@ -406,7 +405,7 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
 def _evaluate(y1, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f, gamma, wf, wm,
               fairlead, seg, node, par, cz, cvel, a1, v1, y_g, v_g, a_g, mid_disp, delta,
               length, tau, fraction, strength, dstrength, tension, effect, force, jy_d, jy_u,
-              jy_l, jv_d, jv_u, jv_l, mass, soil1, res, tmp, s33, s3):
+              jv_d, jv_u, mass, soil1, res, tmp, tmp_soil, s33, s3):
     """The step's residual at end positions y1 (dynamics.step._StepProblem.evaluate)."""
     n = y1.shape[0]
     for i in range(n):
@@ -432,7 +431,7 @@ def _evaluate(y1, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f, gamm
             mid_disp[j, p] = 0.5 * (y_g[j, p] + y_g[j + 1, p]) - mid0[j, p]
     dynamic_loads_into(y_g, v_g, soil0, mid_disp, seg, node, par, cz, cvel, delta, length,
                        tau, fraction, strength, dstrength, tension, effect, force, jy_d, jy_u,
-                       jy_l, jv_d, jv_u, jv_l, mass, soil1, tmp, s33, s3)
+                       jv_d, jv_u, mass, soil1, tmp, tmp_soil, s33, s3)
     for i in range(n - 2):
         for p in range(3):
             r = i + 1
@@ -459,13 +458,12 @@ def _floor(diag, out):
 
 
 @kernel
-def _model_change(seg, length, tau, tension, assumed, change, c_d, c_u, c_l, k):
+def _model_change(seg, length, tau, tension, assumed, change, c_d, c_u, k):
     """Nodal force and dF/dy change of the segments modelled in the state ``assumed``
     instead of their own (:func:`moorline.forces.tension.tension_model_change`)."""
     zero2(change)
     zero3(c_d)
     zero3(c_u)
-    zero3(c_l)
     for j in range(len(length)):
         taut = tension[j] > 0.0
         on = assumed[j] and not taut
@@ -482,4 +480,4 @@ def _model_change(seg, length, tau, tension, assumed, change, c_d, c_u, c_l, k):
             for q in range(3):
                 tt = tau[j, p] * tau[j, q]
                 k[p, q] = ka * tt - kg * ((1.0 if p == q else 0.0) - tt)
-        add_spring(c_d, c_u, c_l, j, k)
+        add_spring_upper(c_d, c_u, j, k)
