@@ -107,7 +107,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     model = load_config(args.config)
     case = LoadCase(line=model, motion=Surge(args.amplitude, args.period, args.ramp_periods),
                     duration=args.periods * args.period, output_dt=args.output_dt,
-                    solver=SolverOptions(dt_max=args.dt_max))
+                    solver=SolverOptions(dt_max=args.dt_max, adaptive=args.adaptive,
+                                         rtol=args.rtol))
     interrupted = []
 
     def on_sigint(signum, frame):
@@ -161,6 +162,7 @@ def _check_run_options(args: argparse.Namespace) -> None:
             raise ConfigError(f"--{name.replace('_', '-')}", getattr(args, name), "must be > 0 s")
     if args.dt_max is not None and not args.dt_max > 0:
         raise ConfigError("--dt-max", args.dt_max, "must be > 0 s")
+    check_step_control(args)
     if not args.periods >= 1:
         raise ConfigError("--periods", args.periods, "must be >= 1: the statistics are over "
                                                      "the last whole period")
@@ -170,7 +172,7 @@ def _check_run_options(args: argparse.Namespace) -> None:
                           f"gives {samples:.3g} samples per period of {args.period:g} s; at "
                           f"least {MIN_SAMPLES_PER_PERIOD} are needed for the statistics "
                           f"(--output-dt <= {args.period / MIN_SAMPLES_PER_PERIOD:g} s)")
-    if args.dt_max is not None:
+    if args.dt_max is not None and not _adaptive(args):
         ratio = args.output_dt / args.dt_max
         if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
             raise ConfigError("--output-dt", args.output_dt,
@@ -184,6 +186,43 @@ def _check_run_options(args: argparse.Namespace) -> None:
             raise ConfigError("--plot", args.plot,
                               f"must end in one of {', '.join(PLOT_FORMATS)}")
         _check_writable("--plot", args.plot)
+
+
+def _adaptive(args: argparse.Namespace) -> bool:
+    """Whether the run's internal steps are error-controlled (--adaptive / --fixed, else the
+    solver's default)."""
+    from .dynamics.simulator import DEFAULT_ADAPTIVE
+    return DEFAULT_ADAPTIVE if args.adaptive is None else args.adaptive
+
+
+def check_step_control(args: argparse.Namespace) -> None:
+    """--rtol: a number in (0, 1), and only where the steps are error-controlled."""
+    import math
+
+    if args.rtol is None:
+        return
+    if not (math.isfinite(args.rtol) and 0.0 < args.rtol < 1.0):
+        raise ConfigError("--rtol", args.rtol, "must be a number in (0, 1)")
+    if not _adaptive(args):
+        raise ConfigError("--rtol", args.rtol, "applies to error-controlled steps only "
+                                               "(give --adaptive, not --fixed)")
+
+
+def add_step_control(parser: argparse.ArgumentParser) -> None:
+    """The options --adaptive / --fixed and --rtol of a command that runs the dynamics."""
+    from .dynamics.control import DEFAULT_RTOL
+    from .dynamics.simulator import DEFAULT_ADAPTIVE
+
+    steps = parser.add_mutually_exclusive_group()
+    steps.add_argument("--adaptive", dest="adaptive", action="store_true", default=None,
+                       help="internal steps chosen by local error control, none longer than "
+                            "--dt-max" + (" (the default)" if DEFAULT_ADAPTIVE else ""))
+    steps.add_argument("--fixed", dest="adaptive", action="store_false",
+                       help="equal internal steps of at most --dt-max"
+                            + ("" if DEFAULT_ADAPTIVE else " (the default)"))
+    parser.add_argument("--rtol", type=float, default=None, metavar="R",
+                        help=f"relative tolerance of the error control (default "
+                             f"{DEFAULT_RTOL:g}; with --adaptive)")
 
 
 def _check_writable(option: str, path: str) -> None:
@@ -339,7 +378,9 @@ def build_parser() -> argparse.ArgumentParser:
                                "solver's default and this")
     simulate.add_argument("--dt-max", type=float, default=None, metavar="S",
                           help="internal (integration) step [s] (default the solver's); "
-                               "--output-dt must be a whole multiple of it")
+                               "--output-dt must be a whole multiple of it with --fixed "
+                               "steps; with --adaptive the longest step")
+    add_step_control(simulate)
     simulate.add_argument("--csv", metavar="FILE", help="write the time series (SI units)")
     simulate.add_argument("--plot", metavar="FILE.png", help="draw the Fig. 14/15 panels")
     simulate.add_argument("--json", action="store_true",

@@ -123,6 +123,67 @@ def test_adaptive_option_must_be_a_bool():
                                                                    "rtol": 1e-3}
 
 
+# ---------------------------------------------------------------- command line
+SIMULATE = ["simulate", "xiong2016-D", "--amplitude", "2", "--period", "10", "--periods", "1.5"]
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize("extra,fragment", [
+    (["--rtol", "0"], "--rtol = 0.0: must be a number in (0, 1)"),
+    (["--rtol", "nan"], "--rtol = nan: must be a number in (0, 1)"),
+    (["--adaptive", "--rtol", "1.5"], "--rtol = 1.5: must be a number in (0, 1)"),
+    (["--fixed", "--rtol", "0.01"], "--rtol = 0.01: applies to error-controlled steps only"),
+])
+def test_cli_step_control_rejects_bad_values_with_exit_2(extra, fragment, capsys):
+    from moorline import cli
+    assert cli.main(SIMULATE + extra) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and fragment in err[0], err
+
+
+@pytest.mark.integration
+def test_cli_adaptive_and_fixed_exclude_each_other(capsys):
+    from moorline import cli
+    with pytest.raises(SystemExit) as exit_:
+        cli.main(SIMULATE + ["--adaptive", "--fixed"])
+    assert exit_.value.code == 2
+    assert "not allowed with argument" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+@pytest.mark.integration
+def test_cli_adaptive_run_reports_the_controller_work(capsys):
+    """--adaptive --rtol reaches the simulator (its counts in --json), and with it the
+    output step need not be a multiple of --dt-max (it only caps the steps)."""
+    import json
+    from moorline import cli
+    runs = {}
+    snapping = ["simulate", "xiong2016-A", "--amplitude", "6", "--period", "10", "--periods",
+                "1"]
+    for name, extra in (("fixed", ["--fixed"]), ("adaptive", ["--adaptive", "--rtol", "1e-3"]),
+                        ("capped", ["--adaptive", "--dt-max", "0.03"])):
+        assert cli.main(snapping + extra + ["--json"]) == 0
+        runs[name] = json.loads(capsys.readouterr().out)["solver"]
+    assert runs["fixed"]["steps"] == 200 and runs["fixed"]["rejected_steps"] == 0
+    assert runs["adaptive"]["steps"] > runs["fixed"]["steps"]
+    assert runs["adaptive"]["smallest_step"] < 0.05
+    assert runs["capped"]["smallest_step"] <= 0.03 * (1 + 1e-9)
+
+
+@pytest.mark.slow
+@pytest.mark.integration
+def test_system_cli_takes_the_step_control(capsys):
+    from moorline import cli
+    args = ["system", "simulate", "xiong2016-3line", "--dof", "surge", "--amplitude", "2",
+            "--period", "10", "--periods", "1", "--json"]
+    assert cli.main(args + ["--fixed", "--rtol", "0.01"]) == 2
+    assert "--rtol" in capsys.readouterr().err
+    import json
+    assert cli.main(args + ["--adaptive", "--rtol", "1e-3"]) == 0
+    solver = json.loads(capsys.readouterr().out)["solver"]
+    assert solver["smallest_step"] < 0.1
+
+
 # ---------------------------------------------------------------- accuracy (slow)
 CATENARY = Path(__file__).parent / "data" / "catenary-3chain.dat"
 

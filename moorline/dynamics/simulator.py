@@ -31,6 +31,8 @@ from .step import StepSettings, newton_step
 
 #: Default longest internal step [s].
 DEFAULT_DT_MAX = 0.1
+#: Whether the internal steps are error-controlled by default (:mod:`.control`).
+DEFAULT_ADAPTIVE = False
 #: Default scheme and its high-frequency spectral radius (see :class:`LineSimulator`).
 DEFAULT_SCHEME = "generalized-alpha"
 DEFAULT_RHO_INF = 0.0
@@ -127,7 +129,7 @@ class LineSimulator:
     """
 
     def __init__(self, model: LineModel, *, dt_max: float = DEFAULT_DT_MAX,
-                 adaptive: bool = False, rtol: float = DEFAULT_RTOL,
+                 adaptive: bool = DEFAULT_ADAPTIVE, rtol: float = DEFAULT_RTOL,
                  atol: float = DEFAULT_ATOL, dt_min: float = DEFAULT_DT_MIN,
                  scheme: str = DEFAULT_SCHEME, rho_inf: float = DEFAULT_RHO_INF,
                  tolerance: float = TOLERANCE, max_iterations: int = 25,

@@ -115,7 +115,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
                         neutral=system.neutral_pose)
         duration = args.periods * args.period
         label = f"{args.dof} a = {args.amplitude:g}, T = {args.period:g} s"
+    from ..cli import check_step_control
+    check_step_control(args)
     options = {"dt_max": args.dt_max} if args.dt_max else {}
+    options.update({name: getattr(args, name) for name in ("adaptive", "rtol")
+                    if getattr(args, name) is not None})
     sim = SystemSimulator(system, **options)
     sim.initialise(path(0.0)[0])
     series: SystemSeries = run_motion(sim, path, duration, args.dt)
@@ -211,6 +215,8 @@ def add_parser(commands) -> None:
                           help="output step [s] (default 0.1)")
     simulate.add_argument("--dt-max", type=_six, default=None, metavar="S",
                           help="longest internal step [s] (default the solver's)")
+    from ..cli import add_step_control
+    add_step_control(simulate)
     simulate.add_argument("--csv", metavar="FILE", help="write the time series (SI units)")
     simulate.add_argument("--plot", metavar="FILE.png", help="draw force and tensions")
     simulate.set_defaults(func=_cmd_simulate)
