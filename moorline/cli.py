@@ -14,6 +14,7 @@ from typing import Sequence
 
 from .console import fail as _fail, progress_bar, run_stopped
 from .errors import ConfigError, ConvergenceError
+from .solver_flags import adaptive, add_step_control, check_step_control
 
 KN = 1e3
 
@@ -172,7 +173,7 @@ def _check_run_options(args: argparse.Namespace) -> None:
                           f"gives {samples:.3g} samples per period of {args.period:g} s; at "
                           f"least {MIN_SAMPLES_PER_PERIOD} are needed for the statistics "
                           f"(--output-dt <= {args.period / MIN_SAMPLES_PER_PERIOD:g} s)")
-    if args.dt_max is not None and not _adaptive(args):
+    if args.dt_max is not None and not adaptive(args):
         ratio = args.output_dt / args.dt_max
         if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6 * ratio:
             raise ConfigError("--output-dt", args.output_dt,
@@ -186,43 +187,6 @@ def _check_run_options(args: argparse.Namespace) -> None:
             raise ConfigError("--plot", args.plot,
                               f"must end in one of {', '.join(PLOT_FORMATS)}")
         _check_writable("--plot", args.plot)
-
-
-def _adaptive(args: argparse.Namespace) -> bool:
-    """Whether the run's internal steps are error-controlled (--adaptive / --fixed, else the
-    solver's default)."""
-    from .dynamics.simulator import DEFAULT_ADAPTIVE
-    return DEFAULT_ADAPTIVE if args.adaptive is None else args.adaptive
-
-
-def check_step_control(args: argparse.Namespace) -> None:
-    """--rtol: a number in (0, 1), and only where the steps are error-controlled."""
-    import math
-
-    if args.rtol is None:
-        return
-    if not (math.isfinite(args.rtol) and 0.0 < args.rtol < 1.0):
-        raise ConfigError("--rtol", args.rtol, "must be a number in (0, 1)")
-    if not _adaptive(args):
-        raise ConfigError("--rtol", args.rtol, "applies to error-controlled steps only "
-                                               "(give --adaptive, not --fixed)")
-
-
-def add_step_control(parser: argparse.ArgumentParser) -> None:
-    """The options --adaptive / --fixed and --rtol of a command that runs the dynamics."""
-    from .dynamics.control import DEFAULT_RTOL
-    from .dynamics.simulator import DEFAULT_ADAPTIVE
-
-    steps = parser.add_mutually_exclusive_group()
-    steps.add_argument("--adaptive", dest="adaptive", action="store_true", default=None,
-                       help="internal steps chosen by local error control, none longer than "
-                            "--dt-max" + (" (the default)" if DEFAULT_ADAPTIVE else ""))
-    steps.add_argument("--fixed", dest="adaptive", action="store_false",
-                       help="equal internal steps of at most --dt-max"
-                            + ("" if DEFAULT_ADAPTIVE else " (the default)"))
-    parser.add_argument("--rtol", type=float, default=None, metavar="R",
-                        help=f"relative tolerance of the error control (default "
-                             f"{DEFAULT_RTOL:g}; with --adaptive)")
 
 
 def _check_writable(option: str, path: str) -> None:

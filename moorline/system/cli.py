@@ -115,7 +115,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
                         neutral=system.neutral_pose)
         duration = args.periods * args.period
         label = f"{args.dof} a = {args.amplitude:g}, T = {args.period:g} s"
-    from ..cli import check_step_control
+    from ..solver_flags import check_step_control
     check_step_control(args)
     options = {"dt_max": args.dt_max} if args.dt_max else {}
     options.update({name: getattr(args, name) for name in ("adaptive", "rtol")
@@ -215,7 +215,7 @@ def add_parser(commands) -> None:
                           help="output step [s] (default 0.1)")
     simulate.add_argument("--dt-max", type=_six, default=None, metavar="S",
                           help="longest internal step [s] (default the solver's)")
-    from ..cli import add_step_control
+    from ..solver_flags import add_step_control
     add_step_control(simulate)
     simulate.add_argument("--csv", metavar="FILE", help="write the time series (SI units)")
     simulate.add_argument("--plot", metavar="FILE.png", help="draw force and tensions")
