@@ -48,6 +48,7 @@ from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variabili
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 from pythonfmu.variables import Real, String
 
+from .bundle import captured_logs
 from .channels import ChannelTable, Parameter
 from .timing import STANDARD, TIMINGS, InputHistory
 
@@ -163,6 +164,8 @@ class ChannelSlave(Fmi2Slave):
         self._stepping = False             # past exitInitializationMode
         self._init_error: str | None = None
         self._register()
+        for message in _load_messages():  # the first instance of a package copy says them
+            self._report(message, Fmi2Status.warning)
 
     # ------------------------------------------------------------ variables
     def _layout(self) -> None:
@@ -516,7 +519,10 @@ class ChannelSlave(Fmi2Slave):
         self._stale = False
         params = self._params()
         try:
-            engine = self._make_engine(params)
+            with captured_logs() as messages:   # the kernels' cache fallbacks, if any
+                engine = self._make_engine(params)
+            for message in messages:
+                self._report(message, Fmi2Status.warning)
             start = np.array(self.engine.default_inputs(self._model), dtype=float)
             for k, was_set in enumerate(self._inputs_set):
                 if was_set:
@@ -614,6 +620,17 @@ class ChannelSlave(Fmi2Slave):
             except Exception as exc:  # noqa: BLE001
                 self._report(f"set of value reference {vr} to {value!r} ignored: {exc}",
                              Fmi2Status.error)
+
+
+def _load_messages() -> list[str]:
+    """The log messages of this package copy's loading (:func:`moorline.fmu.bundle.load`),
+    handed out once."""
+    import sys
+    package = sys.modules.get(__name__.split(".")[0])
+    messages = getattr(package, "FMU_LOAD_MESSAGES", None) or []
+    if messages:
+        package.FMU_LOAD_MESSAGES = []
+    return messages
 
 
 def _read_defaults(resources) -> dict:

@@ -10,6 +10,10 @@ another version or config, possibly from a folder the master has deleted since. 
 package's relative imports stay inside it, and imports all its modules at once
 (instantiation), so that nothing is loaded later from a folder that may be gone.
 
+The package's log messages while it loads (the kernels' cache fallbacks, see
+:mod:`moorline.kernels.cache`) are kept in the package's ``FMU_LOAD_MESSAGES`` instead of
+going to the host's stderr; the first instance reports them to the master's logger.
+
 This file is executed by the slave modules in ``fmu_src/`` straight from the resources
 (``importlib`` by file path) and so uses the standard library only.
 """
@@ -18,7 +22,9 @@ from __future__ import annotations
 import hashlib
 import importlib
 import importlib.util
+import logging
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 from types import ModuleType
 
@@ -55,23 +61,52 @@ def load(resources) -> ModuleType:
     package = importlib.util.module_from_spec(spec)
     sys.modules[name] = package
     try:
-        spec.loader.exec_module(package)
-        for module in sorted(root.rglob("*.py")):
-            parts = module.relative_to(root).with_suffix("").parts
-            if parts[-1] == "__init__":
-                parts = parts[:-1]
-            if not parts or parts[-1] in SKIP:
-                continue
-            try:
-                importlib.import_module(".".join((name, *parts)))
-            except ImportError as exc:
-                if exc.name is None or exc.name.split(".")[0] == name:
-                    raise
+        with captured_logs() as messages:
+            _import_all(spec, package, root, name)
+        package.FMU_LOAD_MESSAGES = messages
     except BaseException:
         for key in [k for k in sys.modules if k == name or k.startswith(name + ".")]:
             del sys.modules[key]
         raise
     return package
+
+
+def _import_all(spec, package, root: Path, name: str) -> None:
+    """Execute the package and import every module of it."""
+    spec.loader.exec_module(package)
+    for module in sorted(root.rglob("*.py")):
+        parts = module.relative_to(root).with_suffix("").parts
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        if not parts or parts[-1] in SKIP:
+            continue
+        try:
+            importlib.import_module(".".join((name, *parts)))
+        except ImportError as exc:
+            if exc.name is None or exc.name.split(".")[0] == name:
+                raise
+
+
+class _Kept(logging.Handler):
+    def __init__(self):
+        super().__init__(logging.INFO)
+        self.messages: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.messages.append(record.getMessage())
+
+
+@contextmanager
+def captured_logs(logger: str = "moorline"):
+    """The messages of ``logger`` and its children logged inside the block (a list, filled
+    as they come), for an FMU's logger instead of the host's stderr."""
+    handler = _Kept()
+    target = logging.getLogger(logger)
+    target.addHandler(handler)
+    try:
+        yield handler.messages
+    finally:
+        target.removeHandler(handler)
 
 
 def _unlist(resources) -> None:

@@ -2,24 +2,36 @@
 
 :func:`warm` compiles (or loads from numba's cache) every kernel by calling it once on a
 three-segment line, so that a simulator compiles when it is made (an FMU: at
-instantiation), never inside a step. :func:`ship` copies the cache files of this package's
-kernels into another copy of the package (an FMU's resources): numba keys its cache by the
-source file's content and by the CPU, so a copy extracted elsewhere on the same CPU model
-loads them instead of compiling; where the copy's folder is read-only, numba looks in its
-user-wide cache instead, and compiles there once.
+initialisation), never inside a step. :func:`ship` copies the cache files of this
+package's kernels into another copy of the package (an FMU's resources): numba keys its
+cache by the source file's content and by the CPU, so a copy extracted elsewhere on the
+same CPU model loads them instead of compiling.
+
+Where numba keeps a kernel's cache is its choice, made when the kernel is declared: the
+user's ``NUMBA_CACHE_DIR`` if set and writable, else ``__pycache__`` beside the source if
+writable, else its user-wide folder (``~/.cache/numba``), else none (the kernels then
+compile without a cache, :mod:`moorline.kernels.jit`). Before compiling, :func:`warm` puts
+the shipped files where numba looks (:func:`place_shipped`), so a read-only FMU folder or a
+``NUMBA_CACHE_DIR`` loads them too; each fallback is said in one log message
+(``moorline.kernels``), never raised.
 """
 from __future__ import annotations
 
+import logging
+import os
 import shutil
 import time
 from pathlib import Path
 
 import numpy as np
 
-from . import SHIPPED_CACHE
 from . import layout as K
 
 _warmed: list[float] = []
+LOG = logging.getLogger("moorline.kernels")
+#: Folder (beside the kernels of a copy of the package, e.g. an FMU's) of the shipped cache:
+#: read by :func:`place_shipped` only (the package's own import leaves it alone).
+SHIPPED = "shipped_cache"
 
 
 def _toy_line():
@@ -39,6 +51,7 @@ def warm() -> float:
     from .statics import solve_static
     from .step import newton_step
     t0 = time.perf_counter()
+    place_shipped()
     seg, node, par, cz, cvel = _toy_line()
     y = np.zeros((4, 3))
     y[:, 0] = np.arange(4.0)
@@ -59,29 +72,69 @@ def warm() -> float:
     return _warmed[0]
 
 
-def cache_files() -> list[Path]:
-    """The cache files (index and data) of this package's kernels after :func:`warm`."""
+def _cached_kernels():
+    """(kernel, its numba cache) of every cached kernel of this package."""
     from . import loads, lu, statics, step
-    files = []
     for module in (loads, lu, step, statics):
         for value in vars(module).values():
             cache = getattr(value, "_cache", None)
-            folder = getattr(cache, "_cache_path", None)
-            if folder is None or getattr(value, "__module__", None) != module.__name__:
-                continue
-            base = cache._impl.filename_base
-            files += sorted(Path(folder).glob(f"{base}.nbi"))
-            files += sorted(Path(folder).glob(f"{base}.*.nbc"))
+            if (getattr(cache, "_cache_path", None) is not None
+                    and getattr(value, "__module__", None) == module.__name__):
+                yield value, cache
+
+
+def cache_files() -> list[Path]:
+    """The cache files (index and data) of this package's kernels after :func:`warm`."""
+    files = []
+    for _, cache in _cached_kernels():
+        folder, base = Path(cache._cache_path), cache._impl.filename_base
+        files += sorted(folder.glob(f"{base}.nbi"))
+        files += sorted(folder.glob(f"{base}.*.nbc"))
     return files
 
 
+def place_shipped() -> list[Path]:
+    """Copy the shipped cache (:data:`SHIPPED` beside the kernels, see :func:`ship`) into
+    each folder numba caches these kernels in, where the files are not there yet; the
+    folders written. Says in one log message when numba caches them elsewhere than the
+    user's ``NUMBA_CACHE_DIR`` or, without one, than beside the kernels (a read-only
+    folder), and when a copy fails (the kernels then compile, into that folder)."""
+    shipped = Path(__file__).resolve().parent / SHIPPED
+    if not shipped.is_dir():
+        return []
+    folders = {Path(cache._cache_path) for _, cache in _cached_kernels()}
+    user = os.environ.get("NUMBA_CACHE_DIR")
+    beside = shipped.parent / "__pycache__"
+
+    def first_choice(folder: Path) -> bool:    # numba's own order, before any fallback
+        return Path(user) in folder.parents if user else folder == beside
+
+    if folders and not all(map(first_choice, folders)):
+        unwritable = ([f"NUMBA_CACHE_DIR={user}"] if user else []) + (
+            [f"the kernels' folder {shipped.parent}"] if beside not in folders else [])
+        LOG.warning("%s not writable: numba caches the moorline kernels in %s instead",
+                    " and ".join(unwritable) + (" are" if len(unwritable) > 1 else " is"),
+                    ", ".join(sorted(map(str, folders))))
+    written = []
+    for folder in sorted(folders):
+        try:
+            for path in shipped.iterdir():
+                if not (folder / path.name).exists():
+                    shutil.copy2(path, folder / path.name)
+            written.append(folder)
+        except OSError as exc:
+            LOG.warning("the shipped kernel cache cannot be copied to %s (%s); the kernels "
+                        "compile there instead", folder, exc)
+    return written
+
+
 def ship(kernels_copy: str | Path) -> int:
-    """Warm this package's kernels and copy their cache into ``kernels_copy/numba_cache``
+    """Warm this package's kernels and copy their cache into ``kernels_copy/``:data:`SHIPPED`
     (the ``kernels`` folder of a copy of this package, e.g. staged for an FMU, whose
-    builder leaves ``__pycache__`` folders out); the copy's ``kernels/__init__`` moves them
-    into its ``__pycache__`` on import. The number of files copied."""
+    builder leaves ``__pycache__`` folders out); the copy's :func:`warm` puts them where
+    its numba looks. The number of files copied."""
     warm()
-    dest = Path(kernels_copy) / SHIPPED_CACHE
+    dest = Path(kernels_copy) / SHIPPED
     dest.mkdir(parents=True, exist_ok=True)
     files = cache_files()
     for path in files:
