@@ -353,8 +353,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     sweep = commands.add_parser("sweep", help="run a load-case sweep (TOML spec) on worker "
                                               "processes; resumable; one results table")
-    sweep.add_argument("spec", metavar="SPEC.toml", help="the sweep spec (moorline/sweep.py), "
-                       "or 'report' to draw and list the worst cases of a finished sweep")
+    sweep.add_argument("spec", metavar="SPEC.toml", help="the sweep spec (a line or a "
+                       "mooring system; schema in moorline/sweep/__init__.py), or 'report' to "
+                       "draw and list the worst cases of a finished sweep")
     sweep.add_argument("folder", nargs="?", metavar="DIR", help="with 'report': the --out "
                        "folder of a sweep")
     sweep.add_argument("--out", metavar="DIR", help="folder for cases/*.json and results.csv")
