@@ -109,7 +109,7 @@ def test_a_2_worker_local_cluster_gives_the_in_process_table(tmp_path):
     cases = load_spec(spec_file(tmp_path, amplitudes="[0.5, 1.0, 1.5, 2.0, 2.5, 3.0]"))
     assert len(cases) == 12
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster, \
+                                  dashboard_address=":0") as cluster, \
             distributed.Client(cluster) as client:
         rows = run(cases, tmp_path / "out", client=client)
     assert [r["case_id"] for r in rows] == [c.case_id for c in cases]

@@ -232,7 +232,7 @@ def test_a_2_worker_local_cluster_gives_the_in_process_system_table(tmp_path):
         return bool(cache and cache._warmed)
 
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster, \
+                                  dashboard_address=":0") as cluster, \
             distributed.Client(cluster) as client:
         assert list(client.run(warmed).values()) == [False, False]
         rows = run(cases, tmp_path / "out", client=client)
