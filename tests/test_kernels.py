@@ -356,3 +356,19 @@ def test_each_kernel_is_compiled_once(case):
     for kernel in (loads.static_loads, loads.dynamic_loads, statics.solve_static,
                    step.newton_step, step.advance_steps):
         assert len(kernel.signatures) == 1, kernel
+
+
+@pytest.mark.parametrize("order", ["zyx", "xyz"])
+def test_body_point_motion_kernel_against_the_reference(order):
+    """The compiled body-point kinematics (the system simulator's fairlead paths) give the
+    numpy reference's positions, velocities and accelerations to rounding (the 3x3
+    products summed in another order: 1e-15 of the largest entry)."""
+    from moorline.system.kinematics import body_point_motion, body_point_motion_reference
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        pose, rate, acc = (rng.normal(size=6) for _ in range(3))
+        points = 40.0 * rng.normal(size=(3, 3))
+        ours = body_point_motion(pose, rate, acc, points, order)
+        ref = body_point_motion_reference(pose, rate, acc, points, order)
+        for a, b in zip(ours, ref):
+            assert np.max(np.abs(a - b)) <= 1e-14 * max(np.max(np.abs(b)), 1.0)

@@ -15,6 +15,8 @@ angles, so at a pose with large angles it depends on the sequence.
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from ..errors import ConfigError
@@ -107,7 +109,45 @@ def body_point_motion(pose, rate, acceleration, points: np.ndarray,
 
     ``p = r + R b``, ``dp/dt = dr/dt + sum_k (dR/dtheta_k b) dtheta_k/dt``, and the second
     derivative with the second derivatives of R (exact for the Euler-angle rates).
+    Compiled (:func:`moorline.kernels.kinematics.body_point_motion`, the same matrices)
+    where numba imports, else :func:`body_point_motion_reference`.
     """
+    compiled = _compiled()
+    if compiled is None:
+        return body_point_motion_reference(pose, rate, acceleration, points, order)
+    out = np.empty((3, len(points), 3))
+    compiled(_vector(pose), _vector(rate), _vector(acceleration), _vector(points),
+             _AXES[check_order(order)], out)
+    return out[0], out[1], out[2]
+
+
+#: The axes of each Euler sequence as the kernel takes them.
+_AXES = {name: np.array(axes, dtype=np.int64) for name, axes in EULER_ORDERS.items()}
+
+
+def _vector(value) -> np.ndarray:
+    """``value`` as a C-contiguous, writeable float array (the type the kernel is compiled
+    for), copied only where needed."""
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.flags.c_contiguous \
+            and value.flags.writeable:
+        return value
+    return np.array(value, dtype=float)
+
+
+@lru_cache(maxsize=1)
+def _compiled():
+    """The compiled kernel, or None where numba does not import."""
+    from ..kernels import numba_available
+    if not numba_available():
+        return None
+    from ..kernels.kinematics import body_point_motion as kernel
+    return kernel
+
+
+def body_point_motion_reference(pose, rate, acceleration, points: np.ndarray,
+                                order: str = DEFAULT_ORDER
+                                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`body_point_motion` in numpy (the reference of its kernel)."""
     pose, rate, acc = (np.asarray(v, dtype=float) for v in (pose, rate, acceleration))
     rot, d1, d2 = rotation_derivatives(pose[3:], order)
     omega, alpha = rate[3:], acc[3:]

@@ -169,7 +169,7 @@ class SystemSimulator:
         points, velocities, _ = body_point_motion(
             pose, np.zeros(6) if rate is None else rate, np.zeros(6), self.system.fairleads,
             self.system.euler_order)
-        saved = self.get_state()
+        saved = self._snapshot()
         results = []
         try:
             for i, (sim, point) in enumerate(zip(self.lines, points)):
@@ -197,7 +197,7 @@ class SystemSimulator:
         if not (math.isfinite(time) and time > self.time):
             raise ValueError(f"time {time!r} must be finite and later than {self.time!r}")
         paths = _FairleadPaths(path, self.system.fairleads, self.system.euler_order)
-        saved = self.get_state()
+        saved = self._snapshot()
         results = []
         try:
             for i, sim in enumerate(self.lines):
@@ -212,6 +212,13 @@ class SystemSimulator:
         return self._finish(time, np.asarray(pose, float), np.asarray(rate, float), results)
 
     # ---------------------------------------------------------------- internals
+    def _snapshot(self) -> SystemState:
+        """The state to go back to if a call fails: the lines' states themselves, not
+        copies (a line simulator never writes into a state it has made; ``set_state``
+        copies them when it restores); the pose arrays are replaced, never written."""
+        return SystemState(self.time, self._pose, self._rate,
+                           tuple(sim.state for sim in self.lines))
+
     def _finish(self, time, pose, rate, results) -> SystemResult:
         self._pose, self._rate = pose.copy(), rate.copy()
         self._result = system_result(self.system, self.meshes, pose, results, time=time)
