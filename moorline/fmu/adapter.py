@@ -46,7 +46,7 @@ from xml.etree.ElementTree import Element, SubElement
 import numpy as np
 from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
-from pythonfmu.variables import Real, String
+from pythonfmu.variables import Boolean, Real, String
 
 from .bundle import captured_logs
 from .channels import ChannelTable, Parameter
@@ -247,7 +247,7 @@ class ChannelSlave(Fmi2Slave):
                 description=f"{channel.description} [{channel.unit}]",
                 getter=lambda vr=first + k: self._output(vr)))
         for p in self._parameters:
-            variable = Real if p.kind is float else String
+            variable = {float: Real, bool: Boolean, str: String}[p.kind]
             self.register_variable(variable(
                 p.name, causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed,
                 description=p.description + (f" [{p.unit}]" if p.unit else ""),

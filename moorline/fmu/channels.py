@@ -54,7 +54,8 @@ class Channel:
 
 @dataclass(frozen=True)
 class Parameter:
-    """A fixed FMU parameter: ``kind`` is float (an FMI Real) or str (an FMI String)."""
+    """A fixed FMU parameter: ``kind`` is float (an FMI Real), bool (an FMI Boolean) or
+    str (an FMI String)."""
 
     name: str
     kind: type

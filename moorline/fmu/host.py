@@ -152,6 +152,8 @@ class FmuInstance:
         for key, value in params.items():
             if isinstance(value, str):
                 self.slave.setString([self.vr[key]], [value])
+            elif isinstance(value, (bool, np.bool_)):
+                self.slave.setBoolean([self.vr[key]], [bool(value)])
             else:
                 self.slave.setReal([self.vr[key]], [float(value)])
         self.slave.setupExperiment(startTime=start)

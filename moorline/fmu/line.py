@@ -54,6 +54,26 @@ LINE_CHANNELS = ChannelTable([
 ])
 
 
+def simulator_default(name: str):
+    """The default of :class:`~moorline.dynamics.LineSimulator`'s keyword ``name`` (the
+    FMUs' parameters start at the solver's own defaults: one source of truth)."""
+    import inspect
+
+    from ..dynamics import LineSimulator
+    return inspect.signature(LineSimulator).parameters[name].default
+
+
+def error_control_parameters() -> tuple[Parameter, ...]:
+    """``adaptive`` and ``rtol``: the solver's error-controlled internal steps (issue 15)."""
+    return (
+        Parameter("adaptive", bool, "choose the internal steps by local error control "
+                  "(rtol; at most dt_max long) instead of equal steps of dt_max",
+                  bool(simulator_default("adaptive"))),
+        Parameter("rtol", float, "relative tolerance of the error control (used when "
+                  "adaptive)", float(simulator_default("rtol"))),
+    )
+
+
 def line_parameters() -> tuple[Parameter, ...]:
     """The FMU's parameters, their defaults from the solver's own (one source of truth)."""
     from ..dynamics.simulator import DEFAULT_DT_MAX, DEFAULT_RHO_INF, DEFAULT_SCHEME
@@ -71,7 +91,15 @@ def line_parameters() -> tuple[Parameter, ...]:
                   "frequency, in [0, 1] (1: no numerical damping)", float(DEFAULT_RHO_INF)),
         Parameter("newton_tolerance", float, "Newton convergence: largest nodal residual "
                   "over the largest segment tension, in (0, 1)", float(TOLERANCE)),
+        *error_control_parameters(),
     )
+
+
+def simulator_options(params: dict) -> dict:
+    """The solver keywords of an FMU's parameter values."""
+    return {"dt_max": params["dt_max"], "scheme": params["scheme"],
+            "rho_inf": params["rho_inf"], "tolerance": params["newton_tolerance"],
+            "adaptive": params["adaptive"], "rtol": params["rtol"]}
 
 
 class LineEngine:
@@ -89,9 +117,7 @@ class LineEngine:
     def __init__(self, params: dict, model):
         from ..dynamics import LineSimulator
 
-        self.sim = LineSimulator(model, dt_max=params["dt_max"], scheme=params["scheme"],
-                                 rho_inf=params["rho_inf"],
-                                 tolerance=params["newton_tolerance"])
+        self.sim = LineSimulator(model, **simulator_options(params))
 
     @staticmethod
     def load_model(source):

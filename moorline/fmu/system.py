@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from .channels import INPUT, Channel, ChannelTable, Parameter
-from .line import LineEngine
+from .line import LineEngine, error_control_parameters, simulator_options
 
 #: The pose inputs: name, unit, description.
 POSE = (("x", "m", "surge position of the reference point (global x)"),
@@ -96,6 +96,7 @@ def system_parameters() -> tuple[Parameter, ...]:
                   "frequency, in [0, 1]", float(DEFAULT_RHO_INF)),
         Parameter("newton_tolerance", float, "Newton convergence: largest nodal residual "
                   "over the largest segment tension, in (0, 1)", float(TOLERANCE)),
+        *error_control_parameters(),
     )
 
 
@@ -117,9 +118,7 @@ class _SystemEngine(LineEngine):
             raise ConfigError("config", params["config"],
                               f"has {model.n_lines} lines; this FMU was built for "
                               f"{self.n_lines} (rebuild it with this config)")
-        self.sim = SystemSimulator(model, dt_max=params["dt_max"], scheme=params["scheme"],
-                                   rho_inf=params["rho_inf"],
-                                   tolerance=params["newton_tolerance"])
+        self.sim = SystemSimulator(model, **simulator_options(params))
 
     @staticmethod
     def load_model(source):
