@@ -45,6 +45,9 @@ from moorline.io.config import load_config  # noqa: E402
 from moorline.motions import Surge  # noqa: E402
 
 OUTPUTS = LINE_CHANNELS.output_names
+#: The clock of every timing (``--cpu``: the process's CPU time, steadier on a shared
+#: machine than the wall clock, which counts the time other jobs hold the cores).
+CLOCK = [time.perf_counter]
 TENSION = OUTPUTS.index("fairlead_tension")
 
 
@@ -80,11 +83,11 @@ class MethodClock:
             original = self.originals[name] = getattr(cls, attr)
 
             def timed(*args, _original=original, _name=name, **kwargs):
-                t0 = time.perf_counter()
+                t0 = CLOCK[0]()
                 try:
                     return _original(*args, **kwargs)
                 finally:
-                    self.seconds[_name] += time.perf_counter() - t0
+                    self.seconds[_name] += CLOCK[0]() - t0
 
             setattr(cls, attr, timed)
         return self
@@ -105,9 +108,9 @@ def through_fmu(fmu, config, times, positions, dt_max):
                         get_real=(slave, "get_real"), set_real=(slave, "set_real"))
     try:
         with clock:
-            t0 = time.perf_counter()
+            t0 = CLOCK[0]()
             out = line.run(times, positions)
-            wall = time.perf_counter() - t0
+            wall = CLOCK[0]() - t0
     finally:
         line.close()
     inside = clock.seconds["do_step"] + clock.seconds["get_real"] + clock.seconds["set_real"]
@@ -197,7 +200,7 @@ class MasterLoop:
             vr_out = (c_uint * n_out)(*self.outputs)
             value_in, value_out = (c_double * len(self.inputs))(), (c_double * n_out)()
             n_in = len(self.inputs)
-            start = time.perf_counter()
+            start = CLOCK[0]()
             for k in range(1, len(times)):
                 value_in[:] = rows[k - 1]
                 set_real(c, vr_in, n_in, value_in)
@@ -205,15 +208,15 @@ class MasterLoop:
                     raise RuntimeError("doStep failed")
                 get_real(c, vr_out, n_out, value_out)
                 got.append(value_out[:])
-            return time.perf_counter() - start, np.array(got)
+            return CLOCK[0]() - start, np.array(got)
         set_real, do_step, get_real = slave.setReal, slave.doStep, slave.getReal
         vr_in, vr_out = self.inputs, self.outputs
-        start = time.perf_counter()
+        start = CLOCK[0]()
         for k in range(1, len(times)):
             set_real(vr_in, rows[k - 1])
             do_step(times[k - 1], times[k] - times[k - 1])
             got.append(get_real(vr_out))
-        return time.perf_counter() - start, np.array(got)
+        return CLOCK[0]() - start, np.array(got)
 
     def close(self) -> None:
         self.instance.close()
@@ -240,9 +243,9 @@ def per_step(fmu: FmuFile, times, positions, outputs, raw=False, repeat=3,
 def best_of(fun, repeat: int) -> tuple[float, object]:
     best, value = np.inf, None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = CLOCK[0]()
         value = fun()
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, CLOCK[0]() - t0)
     return best, value
 
 
@@ -313,8 +316,9 @@ def system_rows(tmp: Path, repeat: int, duration: float = 60.0) -> None:
 
 
 def compare(baseline: Path, args, rounds: int = 7) -> None:
-    """Per doStep at 0.1 s (whole, solver, glue), this tree's FMU against one bundling
-    ``baseline``, runs alternated, medians of ``rounds``."""
+    """Per doStep at 0.1 s (whole, floor, solver, glue), this tree's FMU against one
+    bundling ``baseline``, runs alternated: the medians and the least of ``rounds`` (each
+    column's own least: a shared machine only ever adds time)."""
     x0 = load_config(args.config).fairlead
     times = 0.1 * np.arange(int(round(args.duration / 0.1)) + 1)
     positions = fairlead_positions(Surge(args.amplitude, args.period), x0, times)
@@ -324,7 +328,7 @@ def compare(baseline: Path, args, rounds: int = 7) -> None:
                 "this tree": FmuFile.open(build_fmu.build("xiong2016-A", Path(tmp) / "new"))}
         floor = build_floor(fmus["this tree"], Path(tmp))
         print(f"{args.config}, {args.duration:g} s at 0.1 s steps, {rounds} rounds "
-              f"alternated, medians; load average {os.getloadavg()[0]:.2f}")
+              f"alternated; load average {os.getloadavg()[0]:.2f}")
         rows = {name: [] for name in fmus}
         outputs = {}
         for _ in range(rounds):
@@ -332,11 +336,13 @@ def compare(baseline: Path, args, rounds: int = 7) -> None:
                 cost = breakdown(fmu, floor, args.config, times, positions, args.dt_max, 1)
                 rows[name].append([cost[k] for k in ("whole", "floor", "solver", "glue")])
                 outputs[name] = cost["outputs"]
-        print(f"{'':>10} {'RTF':>7} {'whole':>9} {'floor':>9} {'solver':>9} {'glue':>9}")
+        print(f"{'':>10} {'':>6} {'RTF':>7} {'whole':>9} {'floor':>9} {'solver':>9} "
+              f"{'glue':>9}")
         for name, values in rows.items():
-            whole, base, solver, glue = np.median(np.array(values), axis=0) * 1e6
-            print(f"{name:>10} {0.1e6 / whole:7.1f} {whole:6.1f} us {base:6.1f} us "
-                  f"{solver:6.1f} us {glue:6.1f} us")
+            for label, reduce in (("median", np.median), ("least", np.min)):
+                whole, base, solver, glue = reduce(np.array(values), axis=0) * 1e6
+                print(f"{name:>10} {label:>6} {0.1e6 / whole:7.1f} {whole:6.1f} us "
+                      f"{base:6.1f} us {solver:6.1f} us {glue:6.1f} us")
         same = np.array_equal(outputs["baseline"], outputs["this tree"])
         print(f"outputs {'bit-identical' if same else 'DIFFERENT'}; load average "
               f"{os.getloadavg()[0]:.2f}")
@@ -357,7 +363,12 @@ def main(argv=None) -> None:
                         help="only compare, rounds interleaved, the doStep of this FMU with "
                              "that of an FMU bundling another moorline package folder "
                              "(e.g. an older checkout's moorline/)")
+    parser.add_argument("--cpu", action="store_true",
+                        help="time by the process's CPU time instead of the wall clock")
     args = parser.parse_args(argv)
+    if args.cpu:
+        CLOCK[0] = time.process_time
+        print("times are the process's CPU time (--cpu)")
     if args.baseline:
         return compare(Path(args.baseline), args)
 
