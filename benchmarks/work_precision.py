@@ -16,6 +16,11 @@ tool's own dt -> 0 reference: moorline at fixed steps of the deck's reference st
 ms; 0.156 ms for the slack chain, whose snap peak moves by 4 % from 0.625 to 0.3125 ms and
 by 0.3 % from there to 0.156 ms), MoorDyn at dtM = 0.125 ms. Against its own reference so that the difference of
 the two models (a few tenths of a percent, tests/test_moordyn.py) is not counted as error.
+On the slack chain the two models differ by more: MoorDyn damps slack segments too, moorline
+only taut ones (README "Modelling choices"), and the converged snap peaks are 416 and 325
+kN. The deck keeps its damping all the same: with BA = 0 neither tool has a reference (the
+snap peak of single runs is a draw from a spread of +-50 kN in both,
+benchmarks/snap_sensitivity.py).
 
 The summary line: for each tool the cheapest run whose extremes are within 1 % (max) and
 3 % (min) of its reference, and the ratio of their wall times. A PNG of error against wall

@@ -23,6 +23,13 @@ accelerations jump at contact, and takes 18 000 steps instead of 8 000 for the s
 fairlead extremes; the velocity estimate ``(gamma - 1/2) dt (a1 - a0)`` is first order
 with generalised-alpha's gamma (1.5 at rho_inf = 0) although the scheme is second order,
 and doubled the steps again for no change in the extremes.
+
+What the estimate does not see (measured, README "Performance"): modes the scheme itself
+damps out. At steps of milliseconds generalised-alpha with rho_inf = 0 removes the axial
+modes of short chain segments that a snap of slack chain excites, and the Taylor remainder
+of the smoothed solution stays small: on the slack chain of tests/data under 5 m heave the
+snap is taken in 3 ms steps at rtol 1e-3 (scaled errors 0.1-0.2) and its peak is 17 %
+low, where fixed 1 ms steps get it within 2 %.
 """
 from __future__ import annotations
 
