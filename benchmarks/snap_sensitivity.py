@@ -20,7 +20,6 @@ Run: python benchmarks/snap_sensitivity.py [--only caseA,caseA-damped,slack0] [-
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import os
 import shutil
 import sys
@@ -37,25 +36,15 @@ from moorline.io.moordyn import read_moordyn_deck  # noqa: E402
 from moorline.motions import Surge  # noqa: E402
 from moorline.runs import LoadCase, SolverOptions, run_case  # noqa: E402
 from validation.crosscheck import moordyn_surge  # noqa: E402
+from validation.damped_case import damped_case_a  # noqa: E402
 
 KN = 1e3
 DATA = ROOT / "tests" / "data"
-#: The D deck's damping (BA = -0.5 on Case A's sections) [N s], per section of Case A.
-CASE_A_DAMPING = (684808.7849725102, 948288.3524415924, 4280054.906078189)
 #: name -> (fixed steps [s] to run)
 STEPS = {"caseA": (0.001, 0.0005, 0.00025, 0.000125),
          "caseA-damped": (0.0005, 0.00025),
          "slack0": (0.000625, 0.0003125)}
 MOORDYN_STEPS = (0.0005, 0.00025)
-
-
-def case_a(damped: bool):
-    model = load_config("xiong2016-A")
-    if not damped:
-        return model
-    sections = tuple(dataclasses.replace(s, axial_damping=c)
-                     for s, c in zip(model.sections, CASE_A_DAMPING))
-    return dataclasses.replace(model, sections=sections, name="xiong2016-A damped")
 
 
 def undamped_slack_deck(folder: Path) -> Path:
@@ -93,7 +82,8 @@ def main() -> None:
           f"over the last period, sampled every 0.05 s; load {os.getloadavg()[0]:.1f}")
     for name in args.only.split(","):
         if name.startswith("caseA"):
-            line, periods, path = case_a(name == "caseA-damped"), 3, "exact"
+            line = damped_case_a() if name == "caseA-damped" else load_config("xiong2016-A")
+            periods, path = 3, "exact"
             motion = lambda f: Surge(6.0 * f, 10.0)   # noqa: E731
         else:
             deck_path = undamped_slack_deck(folder)

@@ -12,11 +12,13 @@ import pytest
 
 from moorline.motions import Surge
 from moorline.runs import LoadCase, SolverOptions, run_case
+from validation.damped_case import damped_case_a
 
 
-def _fairlead_tension(amplitude: float, dt: float) -> tuple[np.ndarray, np.ndarray]:
+def _fairlead_tension(amplitude: float, dt: float, line="xiong2016-A"
+                      ) -> tuple[np.ndarray, np.ndarray]:
     """Case A, surge of ``amplitude`` [m] / 10 s for two periods, fixed steps ``dt`` [s]."""
-    case = LoadCase(line="xiong2016-A", motion=Surge(amplitude, 10.0), duration=20.0,
+    case = LoadCase(line=line, motion=Surge(amplitude, 10.0), duration=20.0,
                     output_dt=0.05, solver=SolverOptions(dt_max=dt, adaptive=False))
     series = run_case(case).series
     return np.asarray(series.column("time")), np.asarray(series.column("fairlead_tension"))
@@ -37,3 +39,15 @@ def test_case_a_snaps_amplify_a_tiny_perturbation_once_the_axial_modes_are_resol
         else:
             assert difference[t < 10.0].max() < 1.0, difference[t < 10.0].max()
             assert difference[t >= 10.0].max() > 1e3, difference[t >= 10.0].max()
+
+
+@pytest.mark.slow
+@pytest.mark.validation
+def test_structural_damping_removes_the_amplification():
+    """The same two runs at 0.5 ms on Case A's line with the D deck's structural damping
+    (validation/damped_case.py): measured 0.022 N apart after 10 s, against 51 kN without
+    damping; so a damped line has a dt -> 0 reference for its trough."""
+    line = damped_case_a()
+    _, a = _fairlead_tension(6.0, 0.0005, line)
+    _, b = _fairlead_tension(6.0 * (1 + 1e-12), 0.0005, line)
+    assert np.abs(a - b).max() < 1.0, np.abs(a - b).max()
