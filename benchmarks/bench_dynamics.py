@@ -62,6 +62,49 @@ def real_time_factors() -> None:
               + f", peak {fast[2] / 1e3:.1f} kN")
 
 
+def breakdown() -> None:
+    """Where one ``advance_path`` of Case A goes (40 s at dt_max 0.1 s, one internal step
+    per call): the same run, then its compiled calls replayed alone from the recorded
+    arguments; CPU time (a shared machine's other jobs add to wall time, not to it)."""
+    import numpy as np
+
+    import moorline.kernels.step as compiled
+    model = load_config("xiong2016-A")
+    sim = LineSimulator(model, backend="numba")
+    saved = sim.initialise()
+    path = SURGE.path(saved.positions[-1])
+    saved = sim.get_state()
+    kernel, calls = compiled.advance_steps, []
+
+    def recording(*args):
+        calls.append(tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args))
+        return kernel(*args)
+
+    compiled.advance_steps = recording
+    try:
+        for k in range(1, 401):
+            sim.advance_path(0.1 * k, path)
+    finally:
+        compiled.advance_steps = kernel
+    work = sim.stats.evaluations / 400, sim.stats.factorisations / 400
+    total = replay = float("inf")
+    for _ in range(REPEATS + 2):
+        sim.set_state(saved)
+        t0 = time.process_time()
+        for k in range(1, 401):
+            sim.advance_path(0.1 * k, path)
+        total = min(total, time.process_time() - t0)
+        t0 = time.process_time()
+        for args in calls:
+            kernel(*args)
+        replay = min(replay, time.process_time() - t0)
+    per = 1e6 / 400
+    print(f"\nCase A, one advance_path (one internal step; CPU time, best of {REPEATS + 2}): "
+          f"{total * per:.1f} us = compiled call {replay * per:.1f} us (incl. its dispatch) "
+          f"+ Python {(total - replay) * per:.1f} us (path, reach check, state, result); "
+          f"{work[0]:.2f} evaluations and {work[1]:.2f} factorisations per step")
+
+
 def scaling() -> None:
     print("\nWall time per step with the kernels, Case D, the first 40 steps of the ramp:")
     base = None
@@ -102,9 +145,12 @@ def compile_times() -> None:
 
 
 def main() -> None:
+    print(f"load average {os.getloadavg()[0]:.1f}")
     real_time_factors()
+    breakdown()
     scaling()
     compile_times()
+    print(f"load average {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":

@@ -224,14 +224,18 @@ class LineSimulator:
         call's end and ``velocity`` at this one's.
         """
         state = self.state
-        target = self.model.check_fairlead(fairlead, "fairlead")
+        if type(fairlead) is np.ndarray and fairlead.dtype == np.float64 \
+                and self._within_reach(fairlead):
+            target = fairlead.copy()
+        else:
+            target = self.model.check_fairlead(fairlead, "fairlead")
         if not (math.isfinite(time) and time > state.time):
             raise ValueError(f"time {time!r} must be finite and later than {state.time!r}")
         if velocity is None:
             path = FairleadPath.linear(state.time, float(time), state.positions[-1], target)
         else:
             v1 = np.asarray(velocity, dtype=float)
-            if v1.shape != (3,) or not np.all(np.isfinite(v1)):
+            if v1.shape != (3,) or not all(map(math.isfinite, v1.tolist())):
                 raise ValueError(f"velocity {velocity!r} must be three finite numbers")
             path = FairleadPath(state.time, float(time), state.positions[-1], target,
                                 self._fairlead_velocity, v1)

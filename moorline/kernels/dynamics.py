@@ -29,6 +29,17 @@ class CompiledStepper:
         self._packed: dict = {}
         self._workspace = workspace(self.nodes)
         self._last: tuple[SimulatorState | None, np.ndarray | None] = (None, None)
+        self._warm()
+
+    def _warm(self) -> None:
+        """Call the compiled advance once with no steps, so that numba loads (or compiles)
+        its entry for calls from Python here, not in the first step."""
+        from .step import advance_steps
+        n, line = self.nodes, self.line
+        state = np.zeros((4 * n - 1, 3))
+        advance_steps(state, np.zeros(1), np.zeros((1, 3, 3)), np.zeros(4), np.zeros(4),
+                      line.seg, line.node, line.par, line.cz, line.cvel, state.copy(),
+                      np.zeros((n, 3)), np.zeros(n - 1), np.zeros(n - 1), *self._workspace)
 
     def _pack(self, scheme: Scheme, settings: StepSettings) -> tuple[np.ndarray, np.ndarray]:
         key = (id(scheme), id(settings))         # hashing the dataclasses costs microseconds

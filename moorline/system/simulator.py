@@ -105,6 +105,9 @@ class SystemSimulator:
         self.system = system
         self.lines = tuple(LineSimulator(line, **options) for line in system.lines)
         self.meshes = tuple(sim.mesh for sim in self.lines)
+        # the compiled kinematics loaded (or compiled) here, not in the first step
+        body_point_motion(system.neutral_pose, np.zeros(6), np.zeros(6), system.fairleads,
+                          system.euler_order)
         self._pose: np.ndarray | None = None
         self._rate = np.zeros(6)
         self._result: SystemResult | None = None
