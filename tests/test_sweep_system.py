@@ -11,6 +11,7 @@ import csv
 import math
 import pickle
 from concurrent.futures import ThreadPoolExecutor
+from importlib.resources import files
 
 import numpy as np
 import pytest
@@ -19,8 +20,8 @@ from optional_deps import require
 
 from moorline import cli
 from moorline.errors import ConfigError
-from moorline.sweep import (PoseHarmonic, PoseTable, SystemCase, cases_from_spec, run,
-                            run_one, system_columns)
+from moorline.sweep import (PoseHarmonic, PoseTable, SystemCase, cases_from_spec, load_spec,
+                            run, run_one, system_columns)
 from moorline.system import load_system
 from moorline.system.motions import harmonic, motion_from_csv
 from moorline.system.series import run_motion
@@ -292,3 +293,44 @@ def test_a_heading_turns_the_motion_with_the_pattern(tmp_path):
     assert at_0["line[1].fairlead_tension_max"] != pytest.approx(
         at_0["line[2].fairlead_tension_max"], rel=1e-3)
     assert (at_0["steps"], at_0["evaluations"]) == (at_120["steps"], at_120["evaluations"])
+
+
+def test_a_case_carries_its_system_and_poses_so_workers_need_no_files(tmp_path):
+    """A system TOML and a pose file next to the spec: the cases are built, then both files
+    are deleted, and the cases still run (what a worker on another machine sees)."""
+    text = (files("moorline") / "cases" / "systems" / "oc4-semi.toml").read_text()
+    (tmp_path / "mine.toml").write_text(text.replace('name = "oc4-semi"', 'name = "mine"'))
+    (tmp_path / "p.csv").write_text("time,x,y,z,roll,pitch,yaw\n0,0,0,0,0,0,0\n"
+                                    "1,0.5,0,0,0,0,0\n2,1,0,0,0,0,0\n")
+    cases = cases_from_spec(spec({"pattern.fairlead_radius": [40.0, 40.868]}, system="mine.toml",
+                                 duration=2.0, motion={"kind": "table", "file": "p.csv"}),
+                            tmp_path)
+    (tmp_path / "mine.toml").unlink()
+    (tmp_path / "p.csv").unlink()
+    rows = run(cases, tmp_path / "o", executor=ThreadPoolExecutor(1))
+    assert [r["status"] for r in rows] == ["ok", "ok"]
+    assert cases[0].case.parameters()["system"] == "mine"
+
+
+@pytest.mark.slow
+def test_the_cli_runs_a_system_sweep_on_an_existing_scheduler(tmp_path, capsys):
+    """``moorline sweep SPEC --out DIR --scheduler ADDRESS`` against a running cluster (a
+    LocalCluster's scheduler standing in for ``dask scheduler`` on another machine): the
+    table is complete and each row equals the case run here."""
+    distributed = require("distributed")
+    path = tmp_path / "spec.toml"
+    path.write_text('[base]\nsystem = "oc4-semi"\nduration = 2.0\n'
+                    'motion = {dof = "pitch", amplitude = 0.02, period = 6.0}\n'
+                    '[vary]\n"motion.heading" = [0.0, 45.0]\n')
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=":0") as cluster:
+        assert cli.main(["sweep", str(path), "--out", str(tmp_path / "o"), "--scheduler",
+                         cluster.scheduler_address]) == 0
+    table = list(csv.DictReader((tmp_path / "o" / "results.csv").open()))
+    cases = load_spec(path)
+    assert [r["case_id"] for r in table] == [c.case_id for c in cases]
+    for row, case in zip(table, cases):
+        here = run_one(case.case)
+        assert row["status"] == here["status"] == "ok"
+        for column in ("moment_y_max", "force_x_min", "line[2].fairlead_tension_max"):
+            assert float(row[column]) == here[column]     # repr in the CSV: exact
