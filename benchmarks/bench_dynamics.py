@@ -64,44 +64,52 @@ def real_time_factors() -> None:
 
 def breakdown() -> None:
     """Where one ``advance_path`` of Case A goes (40 s at dt_max 0.1 s, one internal step
-    per call): the same run, then its compiled calls replayed alone from the recorded
-    arguments; CPU time (a shared machine's other jobs add to wall time, not to it)."""
-    import numpy as np
-
+    per call), CPU time (a shared machine's other jobs add to wall time, not to it): the
+    run as it is, and the same run with the compiled call replaced by a stub that hands
+    back the recorded outcomes (the Python around it alone; the compiled call with its
+    dispatch is the difference)."""
     import moorline.kernels.step as compiled
     model = load_config("xiong2016-A")
     sim = LineSimulator(model, backend="numba")
-    saved = sim.initialise()
-    path = SURGE.path(saved.positions[-1])
+    path = SURGE.path(sim.initialise().positions[-1])
     saved = sim.get_state()
-    kernel, calls = compiled.advance_steps, []
+    kernel, outcomes = compiled.advance_steps, []
 
     def recording(*args):
-        calls.append(tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args))
-        return kernel(*args)
+        outcome = kernel(*args)
+        outcomes.append((args[10].copy(), args[11].copy(), args[12].copy(), args[13].copy(),
+                         outcome))
+        return outcome
 
-    compiled.advance_steps = recording
-    try:
-        for k in range(1, 401):
-            sim.advance_path(0.1 * k, path)
-    finally:
-        compiled.advance_steps = kernel
-    work = sim.stats.evaluations / 400, sim.stats.factorisations / 400
-    total = replay = float("inf")
-    for _ in range(REPEATS + 2):
+    def replaying(*args):
+        out, node_force, tension, fraction, outcome = next(replay)
+        args[10][...], args[11][...], args[12][...], args[13][...] = (out, node_force,
+                                                                     tension, fraction)
+        return outcome
+
+    def timed(stub=None) -> float:
         sim.set_state(saved)
-        t0 = time.process_time()
-        for k in range(1, 401):
-            sim.advance_path(0.1 * k, path)
-        total = min(total, time.process_time() - t0)
-        t0 = time.process_time()
-        for args in calls:
-            kernel(*args)
-        replay = min(replay, time.process_time() - t0)
+        if stub is not None:
+            compiled.advance_steps = stub
+        try:
+            t0 = time.process_time()
+            for k in range(1, 401):
+                sim.advance_path(0.1 * k, path)
+            return time.process_time() - t0
+        finally:
+            compiled.advance_steps = kernel
+
+    timed(recording)
+    work = sim.stats.evaluations / 400, sim.stats.factorisations / 400
+    total = python = float("inf")
+    for _ in range(REPEATS + 2):
+        total = min(total, timed())
+        replay = iter(outcomes)
+        python = min(python, timed(replaying))
     per = 1e6 / 400
     print(f"\nCase A, one advance_path (one internal step; CPU time, best of {REPEATS + 2}): "
-          f"{total * per:.1f} us = compiled call {replay * per:.1f} us (incl. its dispatch) "
-          f"+ Python {(total - replay) * per:.1f} us (path, reach check, state, result); "
+          f"{total * per:.1f} us = compiled call {(total - python) * per:.1f} us (with its "
+          f"dispatch) + Python {python * per:.1f} us (path, reach check, state, result); "
           f"{work[0]:.2f} evaluations and {work[1]:.2f} factorisations per step")
 
 
