@@ -24,12 +24,12 @@ fairlead extremes; the velocity estimate ``(gamma - 1/2) dt (a1 - a0)`` is first
 with generalised-alpha's gamma (1.5 at rho_inf = 0) although the scheme is second order,
 and doubled the steps again for no change in the extremes.
 
-What the estimate does not see (measured, README "Performance"): modes the scheme itself
-damps out. At steps of milliseconds generalised-alpha with rho_inf = 0 removes the axial
-modes of short chain segments that a snap of slack chain excites, and the Taylor remainder
-of the smoothed solution stays small: on the slack chain of tests/data under 5 m heave the
-snap is taken in 3 ms steps at rtol 1e-3 (scaled errors 0.1-0.2) and its peak is 17 %
-low, where fixed 1 ms steps get it within 2 %.
+What the estimate does not catch (measured, README "Performance"): the snap of a slack
+chain. On the slack chain of tests/data under 5 m heave the snap is taken in 3 ms steps at
+rtol 1e-3 (scaled errors 0.1-0.2) and its peak is 17 % low, where fixed 1 ms steps
+everywhere get it within 2 %: the peak depends on the whole slack phase before it, and
+neither Newmark, other norms, a bound from the taut segments' frequency nor step doubling
+changed that.
 """
 from __future__ import annotations
 
