@@ -45,7 +45,7 @@ from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
 from fmpy import calloc, free
 
-folder, positions = sys.argv[1], json.loads(sys.argv[2])
+folder, positions, names = sys.argv[1], json.loads(sys.argv[2]), json.loads(sys.argv[3])
 md = read_model_description(folder + "/modelDescription.xml")
 vr = {v.name: v.valueReference for v in md.modelVariables}
 messages = []
@@ -62,14 +62,14 @@ slave.setupExperiment(startTime=0.0)
 slave.enterInitializationMode()
 slave.exitInitializationMode()
 t1 = time.perf_counter()
-inputs = [vr[n] for n in ("fairlead_x", "fairlead_y", "fairlead_z")]
+inputs = [vr[n] for n in names["inputs"]]
 tension, steps = [], []
 for k, p in enumerate(positions[:-1]):
     slave.setReal(inputs, p)
     t = time.perf_counter()
     slave.doStep(0.1 * k, 0.1)
     steps.append(time.perf_counter() - t)
-    tension.append(slave.getReal([vr["fairlead_tension"]])[0])
+    tension.append(slave.getReal([vr[names["output"]]])[0])
 slave.terminate()
 slave.freeInstance()
 print(json.dumps({"setup": t1 - t0, "first_step": steps[0], "tension": tension,
@@ -134,12 +134,19 @@ def give(folder: Path) -> Path:
     return folder
 
 
-def run_child(folder: Path, home: Path | None, **env) -> tuple[dict, str]:
-    """The child's report and its stderr (numba's cache log included)."""
+LINE = {"inputs": ["fairlead_x", "fairlead_y", "fairlead_z"], "output": "fairlead_tension"}
+
+
+def run_child(folder: Path, home: Path | None, inputs=None, names=LINE,
+              **env) -> tuple[dict, str]:
+    """The child's report and its output (numba's cache log included); ``inputs`` the
+    position inputs at the communication points (default the line's surge)."""
     environment = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
     environment.update(NUMBA_DEBUG_CACHE="1", HOME=str(home or "/nonexistent"),
                        XDG_CACHE_HOME=str(home / ".cache") if home else "/nonexistent", **env)
-    command = [sys.executable, "-c", CHILD, str(folder), json.dumps(positions().tolist())]
+    inputs = positions() if inputs is None else inputs
+    command = [sys.executable, "-c", CHILD, str(folder), json.dumps(inputs.tolist()),
+               json.dumps(names)]
     if os.geteuid() == 0:
         command = ["setpriv", f"--reuid={NOBODY}", f"--regid={NOBODY}", "--clear-groups",
                    *command]
@@ -185,6 +192,23 @@ def test_a_writable_fmu_folder_loads_the_shipped_kernels_beside_them(fmu_path, p
     assert loaded_not_compiled(log), log[-2000:]
     assert any((folder / "resources" / "moorline" / "kernels" / "__pycache__").glob("*.nbc"))
     assert kernel_messages(report, log) == []
+
+
+def test_a_fresh_system_fmu_loads_its_kernels_too(tmp_path, place):
+    """MooringSystem.fmu ships the kernels of the vessel's kinematics with the lines'."""
+    spec = importlib.util.spec_from_file_location("build_fmu", ROOT / "build_fmu.py")
+    build_fmu = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(build_fmu)
+    fmu = build_fmu.build_system("oc4-semi", tmp_path)
+    folder = extract(fmu, place("system"), read_only=False)
+    poses = np.zeros((21, 6))
+    poses[:, 0] = np.linspace(0.0, 2.0, 21)
+    report, log = run_child(folder, place("home"), poses,
+                            {"inputs": ["x", "y", "z", "roll", "pitch", "yaw"],
+                             "output": "force_x"})
+    assert np.all(np.isfinite(report["tension"])) and report["first_step"] < 1.0
+    assert loaded_not_compiled(log), log[-2000:]
+    assert "kinematics.body_point_motion" in log and kernel_messages(report, log) == []
 
 
 def test_a_read_only_fmu_folder_loads_the_shipped_kernels_from_numbas_user_cache(

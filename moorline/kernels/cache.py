@@ -47,6 +47,7 @@ def warm() -> float:
     """Compile or load every kernel once per process; the seconds it took (0 if done)."""
     if _warmed:
         return 0.0
+    from .kinematics import body_point_motion
     from .loads import dynamic_loads, static_loads
     from .statics import solve_static
     from .step import newton_step
@@ -68,14 +69,17 @@ def warm() -> float:
     newton_step(y, v, v, s3(), 0.1, np.zeros((3, 3)), np.array([0.0, 0.0, 0.25, 0.5]),
                 np.array([1e-6, 0.0, 1.0, -1.0]), seg, node, par, cz, cvel, y.copy(), v.copy(),
                 v.copy(), s3(), v.copy(), np.zeros(3), np.zeros(3))
+    z6 = np.zeros(6)
+    body_point_motion(z6, z6.copy(), z6.copy(), np.zeros((2, 3)),
+                      np.array([2, 1, 0], dtype=np.int64), np.empty((3, 2, 3)))
     _warmed.append(time.perf_counter() - t0)
     return _warmed[0]
 
 
 def _cached_kernels():
     """(kernel, its numba cache) of every cached kernel of this package."""
-    from . import loads, lu, statics, step
-    for module in (loads, lu, step, statics):
+    from . import kinematics, loads, lu, statics, step
+    for module in (loads, lu, step, statics, kinematics):
         for value in vars(module).values():
             cache = getattr(value, "_cache", None)
             if (getattr(cache, "_cache_path", None) is not None
