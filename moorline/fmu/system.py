@@ -50,7 +50,10 @@ def _rate_unit(unit: str) -> str:
 
 
 def _load(k):
-    return lambda r: r.load[k]
+    """Component k of the load (force, then moment) without stacking it per read."""
+    if k < 3:
+        return lambda r: r.force[k]
+    return lambda r: r.moment[k - 3]
 
 
 def _line(i, read):
@@ -146,6 +149,17 @@ class _SystemEngine(LineEngine):
 
     def advance(self, time: float, positions: np.ndarray, velocities):
         return self.sim.advance(time, positions, velocities)
+
+    def checkpoint(self):
+        """The present state before a step, without copies (the system simulator's own
+        snapshot: a line simulator never writes into a state it has made)."""
+        return self.sim._snapshot()
+
+    def restore(self, checkpoint) -> None:
+        """Back to a :meth:`checkpoint` after a failed step (the simulator leaves its lines
+        alone when its own step fails; not when the outputs were refused after it)."""
+        if any(sim.state is not line for sim, line in zip(self.sim.lines, checkpoint.lines)):
+            self.sim.set_state(checkpoint)
 
     def retime(self, time: float) -> None:
         state = self.sim.get_state()
