@@ -13,8 +13,11 @@ For each run: the wall time of the time loop (initial conditions excluded), and 
 the largest and smallest fairlead tension over the last period and of the whole fairlead
 tension series (RMS over the coupling points, over the reference's RMS), each against the
 tool's own dt -> 0 reference: moorline at fixed steps of the deck's reference step (0.625
-ms; 0.156 ms for the slack chain, whose snap peak moves by 4 % from 0.625 to 0.3125 ms and
-by 0.3 % from there to 0.156 ms), MoorDyn at dtM = 0.125 ms. Against its own reference so that the difference of
+ms on the catenary, whose trough moves by 0.02 % from there to 0.3125 ms; 0.156 ms for the
+slack chain, whose snap peak moves by 4 % from 0.625 to 0.3125 ms and by 0.06 % from there
+to 0.156 ms; 0.078 ms for Case D, whose trough is 217.9, 221.2, 220.6, 219.3, 219.0 kN
+from 1.25 ms down, each deterministic: no spread over runs perturbed by 1e-12), MoorDyn
+at dtM = 0.125 ms. Against its own reference so that the difference of
 the two models (a few tenths of a percent, tests/test_moordyn.py) is not counted as error.
 On the slack chain the two models differ by more: MoorDyn damps slack segments too, moorline
 only taut ones (README "Modelling choices"), and the converged snap peaks are 416 and 325
@@ -51,7 +54,7 @@ KN = 1e3
 DATA = ROOT / "tests" / "data"
 #: deck name -> (file, motion, periods, moorline's reference step [s])
 DECKS = {
-    "caseD": ("xiong2016-D-zeta05.dat", Surge(6.0, 10.0), 3, 0.000625),
+    "caseD": ("xiong2016-D-zeta05.dat", Surge(6.0, 10.0), 3, 0.000078125),
     "catenary": ("catenary-3chain.dat", Surge(4.0, 14.0), 3, 0.000625),
     "slack": ("slack-chain-60m.dat", Surge(5.0, 10.0, direction=(0.0, 0.0, 1.0)), 3,
               0.00015625),
