@@ -372,3 +372,51 @@ def test_body_point_motion_kernel_against_the_reference(order):
         ref = body_point_motion_reference(pose, rate, acc, points, order)
         for a, b in zip(ours, ref):
             assert np.max(np.abs(a - b)) <= 1e-14 * max(np.max(np.abs(b)), 1.0)
+
+
+class _StepByStep(LineSimulator):
+    """The numba backend through the Python loop of one compiled step per internal step
+    (a subclass's own ``_newton_step`` takes every step; see LineSimulator.advance_path)."""
+
+    def _newton_step(self, state, t1, path, damped_after=None):
+        return super()._newton_step(state, t1, path, damped_after)
+
+
+@pytest.mark.parametrize("deck, output_dt", [("catenary", 0.1), ("catenary", 0.35),
+                                             ("D", 0.35)])
+def test_compiled_advance_is_the_step_by_step_loop_bit_for_bit(case, deck, output_dt,
+                                                                monkeypatch):
+    """All the internal steps of an advance in one compiled call give what the loop of one
+    compiled step per internal step gives, bit for bit, with the same solver work: with
+    retried steps (the catenary deck has four in 20 s at 0.1 s outputs, one at 0.35 s; the
+    compiled call hands the failed step to the Python retry and goes on after it) and with
+    several steps per call (0.35 s outputs at dt_max 0.1 s: four steps)."""
+    from moorline.kernels import step
+    make, motion, duration, _ = RUN_DECKS[deck]
+    model = make(case)
+    runs, calls, kernel = [], [], step.advance_steps
+
+    def counted(*args):
+        calls.append(len(args[1]) - 1)          # the steps of the call
+        return kernel(*args)
+
+    monkeypatch.setattr(step, "advance_steps", counted)
+    for cls in (LineSimulator, _StepByStep):
+        sim = cls(model, backend="numba")
+        path = motion.path(sim.initialise().positions[-1])
+        rows = []
+        for k in range(1, int(round(20.0 / output_dt)) + 1):
+            res = sim.advance_path(k * output_dt, path)
+            rows.append(np.concatenate([res.positions.ravel(), res.velocities.ravel(),
+                                        res.segment_tension, res.fairlead_force,
+                                        res.anchor_force, res.tdp_position,
+                                        sim.state.accelerations.ravel(),
+                                        sim.state.soil.ravel()]))
+        runs.append((np.array(rows), sim.stats))
+        if cls is LineSimulator:                # the compiled advance took these
+            assert max(calls) == (4 if output_dt > 0.1 else 1) and len(calls) >= len(rows)
+    (ours, our_stats), (loop, loop_stats) = runs
+    assert our_stats == loop_stats
+    assert np.array_equal(ours, loop)
+    if deck == "catenary":
+        assert our_stats.retried_steps > 0
