@@ -249,13 +249,14 @@ def best_of(fun, repeat: int) -> tuple[float, object]:
     return best, value
 
 
-def breakdown(fmu, floor, config, times, positions, dt_max, repeat) -> dict:
-    """Seconds per doStep: the whole (fmpy's setReal/doStep/getReal of all outputs), the
+def breakdown(fmu, floor, config, times, positions, dt_max, repeat,
+              outputs=OUTPUTS) -> dict:
+    """Seconds per doStep: the whole (fmpy's setReal/doStep/getReal of ``outputs``), the
     solver inside it, the floor's same loop, and the glue (the rest)."""
     bundled_engine = None
     best = {}
     for _ in range(repeat):
-        loop = MasterLoop(fmu, OUTPUTS, config=config, dt_max=dt_max)
+        loop = MasterLoop(fmu, outputs, config=config, dt_max=dt_max)
         if bundled_engine is None:
             bundled_engine = fmu.package().fmu.line.LineEngine
         clock = MethodClock(solver=(bundled_engine, "advance"))
@@ -267,7 +268,7 @@ def breakdown(fmu, floor, config, times, positions, dt_max, repeat) -> dict:
         n = len(times) - 1
         if wall / n < best.get("whole", np.inf):
             best.update(whole=wall / n, solver=clock.seconds["solver"] / n, outputs=got)
-    best["floor"] = per_step(floor, times, positions, OUTPUTS, repeat=repeat)[0]
+    best["floor"] = per_step(floor, times, positions, outputs, repeat=repeat)[0]
     best["glue"] = best["whole"] - best["solver"] - best["floor"]
     return best
 
@@ -414,6 +415,13 @@ def main(argv=None) -> None:
                   f"{step / cost['whole']:8.1f} {cost['whole'] * us:5.1f} us "
                   f"{cost['floor'] * us:5.1f} us {cost['solver'] * us:5.1f} us "
                   f"{cost['glue'] * us:5.1f} us {error:11.1e}")
+            if step == 0.1:
+                few = breakdown(fmu, floor, args.config, times, positions, args.dt_max,
+                                args.repeat, FEW)
+        print(f"    0.10 reading only {', '.join(FEW)}: {few['whole'] * us:5.1f} us per "
+              f"doStep (RTF {0.1 / few['whole']:.1f}): floor {few['floor'] * us:4.1f} us, "
+              f"solver {few['solver'] * us:5.1f} us, glue {few['glue'] * us:5.1f} us (the "
+              f"touchdown point is read only when asked for)")
         if args.system:
             system_rows(Path(tmp), args.repeat)
     print(f"load average {os.getloadavg()[0]:.2f}")

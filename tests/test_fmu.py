@@ -343,6 +343,45 @@ def test_two_instances_with_different_configs_stay_independent(fmu):
     assert not np.allclose(alone[0], alone[1])
 
 
+def test_touchdown_outputs_read_when_asked_are_those_of_the_last_step(fmu):
+    """The touchdown point is read from a step's result only when the master asks for it
+    (a floater's master reads the fairlead force alone); asked after any step, or saved
+    in an FMU state without having been asked, it is that step's value."""
+    times = uniform_times(0.1, 3.0)
+    positions = FAST.positions(x0_of(CASE), times)
+    reference = path_reference(CASE, times, positions)
+    few = [fmu.vr[n] for n in ("fairlead_fx", "fairlead_fy", "fairlead_fz")]
+    lazy = [fmu.vr[n] for n in ("tdp_x", "tdp_y", "tdp_z", "tdp_tension")]
+    at = [OUTPUTS.index(n) for n in ("tdp_x", "tdp_y", "tdp_z", "tdp_tension")]
+    line = FmuInstance(fmu, config=CASE)
+    results = fmu.package().results               # the bundled copy's
+    derived, computed = results._derived, []
+
+    def counted(*args):
+        computed.append(1)
+        return derived(*args)
+
+    results._derived = counted
+    try:
+        for k in range(1, len(times)):
+            line.set_inputs(positions[k - 1])
+            line.slave.doStep(times[k - 1], times[k] - times[k - 1])
+            forces = line.slave.getReal(few)
+            np.testing.assert_array_equal(forces, reference[k, :3])
+            if k % 7 == 0:
+                np.testing.assert_array_equal(line.slave.getReal(lazy), reference[k, at])
+            if k == 20:
+                state = line.slave.getFMUstate()      # the touchdown point never asked for
+                k_state = k
+    finally:
+        results._derived = derived
+    assert len(computed) == (len(times) - 1) // 7 + 1    # the asked steps and the state
+    line.slave.setFMUstate(state)
+    np.testing.assert_array_equal(line.outputs(), reference[k_state])
+    line.slave.freeFMUstate(state)
+    line.close()
+
+
 # ---------------------------------------------------------------- FMU state
 def test_get_set_and_serialised_state_repeat_the_run(fmu):
     times = uniform_times(0.1, 6.0)

@@ -187,6 +187,12 @@ class ChannelSlave(Fmi2Slave):
         self._values += [0.0] * (max(self._velocity_vrs + (n - 1,)) + 1 - n)
         self._output_slice = slice(len(inputs), n)
         self._n_outputs = len(outputs)
+        self._eager = table.eager_indices
+        self._eager_vrs = tuple(len(inputs) + k for k in self._eager)
+        self._lazy = table.lazy_indices
+        self._lazy_vrs = tuple(len(inputs) + k for k in self._lazy)
+        self._lazy_set = frozenset(self._lazy_vrs)
+        self._due = None        # the last step's result while its lazy outputs are unread
         self._input_vrs = frozenset(range(len(inputs)))
         self._connected_velocities = frozenset(vr for vr in self._velocity_vrs if vr < n)
         self._channel_vrs = frozenset(range(n))
@@ -214,6 +220,7 @@ class ChannelSlave(Fmi2Slave):
 
     @property
     def _outputs(self) -> list[float]:
+        self._read_lazy()
         return self._values[self._output_slice]
 
     @_outputs.setter
@@ -222,6 +229,24 @@ class ChannelSlave(Fmi2Slave):
         if len(outputs) != self._n_outputs:
             raise ValueError(f"{len(outputs)} outputs, not {self._n_outputs}")
         self._values[self._output_slice] = outputs
+        self._due = None
+
+    def _read_lazy(self) -> None:
+        """The lazy outputs (:attr:`Channel.lazy`, e.g. the touchdown point) of the last
+        step, read from its result when a master first asks for one of them (or for the
+        FMU state): a master that never reads them does not pay for them."""
+        result, self._due = self._due, None
+        if result is None:
+            return
+        try:
+            values = self._channels.output_list(result, self._lazy)
+        except Exception as exc:  # noqa: BLE001 - nothing may escape into the C layer
+            values = [math.nan] * len(self._lazy)
+            self._report(f"outputs {[self.vars[vr].name for vr in self._lazy_vrs]} could "
+                         f"not be read: {exc}", Fmi2Status.warning)
+        own = self._values
+        for vr, value in zip(self._lazy_vrs, values):
+            own[vr] = value
 
     def _register(self) -> None:
         values = self._values
@@ -300,6 +325,8 @@ class ChannelSlave(Fmi2Slave):
         if self._channel_vrs.issuperset(vrs):    # the hot path: channels, from the table
             if self._stale and not self._stepping and not self._input_vrs.issuperset(vrs):
                 self._initialised_outputs()
+            if self._due is not None and not self._lazy_set.isdisjoint(vrs):
+                self._read_lazy()
             values = self._values
             return [values[vr] for vr in vrs]
         return self._guarded_get(super().get_real, vrs, math.nan)
@@ -487,6 +514,7 @@ class ChannelSlave(Fmi2Slave):
         """The value at ``vr`` (an output's), initialised first when asked during
         initialisation mode."""
         self._initialised_outputs()
+        self._read_lazy()
         return self._values[vr]
 
     def _initialised_outputs(self) -> None:
@@ -575,15 +603,17 @@ class ChannelSlave(Fmi2Slave):
         saved = self._checkpoint()
         try:
             result = engine.advance(t1, target, end_velocity)
-            outputs = self._channels.output_list(result)
+            outputs = self._channels.output_list(result, self._eager)
         except (ValueError, RuntimeError, ArithmeticError, np.linalg.LinAlgError) as exc:
             self._restore(saved)
             return f"inputs {target.tolist()} at t = {t1!r} s: {exc}"
-        if not all(map(math.isfinite, outputs)):
+        if not all(map(math.isfinite, outputs)):   # the lazy ones follow from these
             self._restore(saved)
             return f"inputs {target.tolist()} at t = {t1!r} s: the solution is not finite"
         self._history.commit(entries)
-        values[self._output_slice] = outputs
+        for vr, value in zip(self._eager_vrs, outputs):
+            values[vr] = value
+        self._due = result if self._lazy else None
         return ""
 
     def _checkpoint(self):

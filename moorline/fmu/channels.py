@@ -35,6 +35,8 @@ class Channel:
         for an output; for an input, where the model actually is (the recorded column).
     derivative_of : str, optional  for a velocity input: the name of the position input it
         is the time derivative of (used only when the master connects it).
+    lazy : bool  an output whose value the result computes when first read (the touchdown
+        point): an FMU reads it when a master asks for it, not after every step.
     """
 
     name: str
@@ -43,6 +45,7 @@ class Channel:
     causality: str = OUTPUT
     read: Callable[[Any], float] | None = None
     derivative_of: str | None = None
+    lazy: bool = False
 
     def __post_init__(self):
         if self.causality not in (INPUT, OUTPUT):
@@ -94,6 +97,11 @@ class ChannelTable:
         #: the channels a result has a value for: the time-series columns after ``time``
         self.recorded: tuple[Channel, ...] = tuple(c for c in self.channels if c.read)
         self._read_outputs = tuple(c.read for c in self.outputs)
+        #: positions in :attr:`outputs` of the outputs read after every step, and of the lazy
+        self.eager_indices: tuple[int, ...] = tuple(k for k, c in enumerate(self.outputs)
+                                                    if not c.lazy)
+        self.lazy_indices: tuple[int, ...] = tuple(k for k, c in enumerate(self.outputs)
+                                                   if c.lazy)
         self._read_recorded = tuple(c.read for c in self.recorded)
 
     def __iter__(self):
@@ -121,9 +129,13 @@ class ChannelTable:
         """The outputs of ``result``, in table order [SI]."""
         return np.array(self.output_list(result), dtype=float)
 
-    def output_list(self, result) -> list[float]:
-        """:meth:`output_values` as a list of Python floats (what an FMU serves)."""
-        return [float(read(result)) for read in self._read_outputs]
+    def output_list(self, result, indices=None) -> list[float]:
+        """:meth:`output_values` as a list of Python floats (what an FMU serves); only the
+        outputs at ``indices`` (positions in :attr:`outputs`) when given."""
+        reads = self._read_outputs
+        if indices is None:
+            return [float(read(result)) for read in reads]
+        return [float(reads[k](result)) for k in indices]
 
     def recorded_values(self, result) -> list[float]:
         """The :attr:`recorded` channels of ``result`` (a time-series row after its time)."""

@@ -45,12 +45,12 @@ LINE_CHANNELS = ChannelTable([
     Channel("anchor_tension", "N", "magnitude of the padeye force",
             read=_attr("anchor_tension")),
     Channel("tdp_x", "m", "touchdown point (mudline crossing nearest the fairlead), x",
-            read=_force("tdp_position", 0)),
-    Channel("tdp_y", "m", "touchdown point, y", read=_force("tdp_position", 1)),
+            read=_force("tdp_position", 0), lazy=True),
+    Channel("tdp_y", "m", "touchdown point, y", read=_force("tdp_position", 1), lazy=True),
     Channel("tdp_z", "m", "touchdown point, z (the mudline; the padeye when the line never "
-            "touches)", read=_force("tdp_position", 2)),
+            "touches)", read=_force("tdp_position", 2), lazy=True),
     Channel("tdp_tension", "N", "tension of the line at the touchdown point",
-            read=_attr("tdp_tension")),
+            read=_attr("tdp_tension"), lazy=True),
 ])
 
 

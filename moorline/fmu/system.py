@@ -73,7 +73,7 @@ def system_channels(n_lines: int) -> ChannelTable:
                          f"point, global {a}", read=_load(3 + k)) for k, a in enumerate("xyz")]
     for i in range(n_lines):
         channels += [Channel(f"line[{i + 1}].{name}", unit, f"line {i + 1}: {description}",
-                             read=_line(i, read))
+                             read=_line(i, read), lazy=name.startswith("tdp_"))
                      for name, unit, description, read in LINE_OUTPUTS]
     return ChannelTable(channels)
 
