@@ -14,6 +14,7 @@ Run: python benchmarks/bench_system.py [--duration S]
 from __future__ import annotations
 
 import argparse
+import math
 import shutil
 import sys
 import tempfile
@@ -38,16 +39,24 @@ PERIODS = np.array([60.0, 45.0, 12.0, 25.0, 20.0, 70.0])
 RAMP = 10.0
 
 
+#: The circular frequency [rad/s] and amplitude of each DOF, as plain floats.
+_DOFS = tuple(zip((2 * np.pi / PERIODS).tolist(), AMPLITUDES.tolist()))
+
+
 def motion(t: float):
-    """Pose, rate and acceleration at ``t`` [SI]."""
-    w = 2 * np.pi / PERIODS
+    """Pose, rate and acceleration at ``t`` [SI], each (6,). In plain floats, DOF by DOF
+    (a third of the time of the same formulas on (6,) arrays: this is the master's pose
+    function, not moorline's work, and it is timed with moorline's)."""
     s = min(max(t / RAMP, 0.0), 1.0)
     r, dr, ddr = (3 * s**2 - 2 * s**3, 6 * s * (1 - s) / RAMP,
                   (6 - 12 * s) / RAMP**2) if s < 1 else (1.0, 0.0, 0.0)
-    sn, cs = np.sin(w * t), np.cos(w * t)
-    a = AMPLITUDES
-    return (a * r * sn, a * (dr * sn + r * w * cs),
-            a * (ddr * sn + 2 * dr * w * cs - r * w * w * sn))
+    pose, rate, acceleration = [], [], []
+    for w, a in _DOFS:
+        sn, cs = math.sin(w * t), math.cos(w * t)
+        pose.append(a * r * sn)
+        rate.append(a * (dr * sn + r * w * cs))
+        acceleration.append(a * (ddr * sn + 2 * dr * w * cs - r * w * w * sn))
+    return np.array(pose), np.array(rate), np.array(acceleration)
 
 
 def run_moorline(duration: float) -> tuple[float, float]:

@@ -112,13 +112,27 @@ def body_point_motion(pose, rate, acceleration, points: np.ndarray,
     Compiled (:func:`moorline.kernels.kinematics.body_point_motion`, the same matrices)
     where numba imports, else :func:`body_point_motion_reference`.
     """
+    return body_point_motion_of(points, order)(pose, rate, acceleration)
+
+
+def body_point_motion_of(points: np.ndarray, order: str = DEFAULT_ORDER):
+    """:func:`body_point_motion` of fixed body ``points`` (n, 3) and Euler ``order``: a
+    function ``(pose, rate, acceleration) -> (positions, velocities, accelerations)``, the
+    points converted and the order checked here, once, not in every call (the kernel
+    never writes into them)."""
+    order = check_order(order)
     compiled = _compiled()
     if compiled is None:
-        return body_point_motion_reference(pose, rate, acceleration, points, order)
-    out = np.empty((3, len(points), 3))
-    compiled(_vector(pose), _vector(rate), _vector(acceleration), _vector(points),
-             _AXES[check_order(order)], out)
-    return out[0], out[1], out[2]
+        return lambda pose, rate, acceleration: body_point_motion_reference(
+            pose, rate, acceleration, points, order)
+    points, axes = np.array(points, dtype=float), _AXES[order]
+    shape = (3, len(points), 3)
+
+    def motion(pose, rate, acceleration):
+        out = np.empty(shape)
+        compiled(_vector(pose), _vector(rate), _vector(acceleration), points, axes, out)
+        return out[0], out[1], out[2]
+    return motion
 
 
 #: The axes of each Euler sequence as the kernel takes them.

@@ -113,10 +113,23 @@ class LineReport:
 
 def line_report(name: str, model: LineModel, mesh: Mesh, result: LineResult) -> LineReport:
     """Summarise one solved line; warns when a section's utilisation exceeds 1."""
-    report = LineReport(name, result, model, mesh)
-    if any(section.breaking_load is not None for section in model.sections):
+    report = _report(name, result, model, mesh)
+    if _rated(model):
         report.warn_overload()
     return report
+
+
+def _report(name: str, result: LineResult, model: LineModel, mesh: Mesh) -> LineReport:
+    """``LineReport(name, result, model, mesh)`` without the frozen dataclass's
+    field-by-field ``object.__setattr__`` (the same object: a plain instance dict)."""
+    report = object.__new__(LineReport)
+    report.__dict__.update(name=name, result=result, model=model, mesh=mesh)
+    return report
+
+
+def _rated(model: LineModel) -> bool:
+    """Whether any section of ``model`` declares a ``breaking_load``."""
+    return any(section.breaking_load is not None for section in model.sections)
 
 
 def _arc_to_tdp(positions: np.ndarray, mudline: float) -> float:
@@ -181,12 +194,30 @@ def system_result(system, meshes, pose: np.ndarray, results: list[LineResult], *
     ``a_i`` from the reference point at ``pose`` to fairlead i (the line's last node, which
     the pose placed there), global axes."""
     pose = np.array(pose, dtype=float)
-    arms = np.array([r.positions[-1] for r in results]) - pose[:3]
-    forces = np.array([r.fairlead_force for r in results])
-    a, f = arms.T, forces.T
-    moment = np.array([a[1] @ f[2] - a[2] @ f[1], a[2] @ f[0] - a[0] @ f[2],
-                       a[0] @ f[1] - a[1] @ f[0]])
-    reports = tuple(line_report(name, line, mesh, result) for name, line, mesh, result
-                    in zip(system.line_names, system.lines, meshes, results))
-    return SystemResult(pose=pose, force=forces.sum(axis=0), moment=moment, lines=reports,
+    n = len(results)
+    # the fairlead positions and forces of all lines gathered in one array
+    ends = np.array([r.positions[-1] for r in results] + [r.fairlead_force for r in results])
+    forces = ends[n:]
+    (a0, a1, a2), (f0, f1, f2) = (ends[:n] - pose[:3]).T, forces.T
+    dot = np.dot
+    moment = np.array([dot(a1, f2) - dot(a2, f1), dot(a2, f0) - dot(a0, f2),
+                       dot(a0, f1) - dot(a1, f0)])
+    reports = tuple(line_report(name, line, mesh, result) if rated
+                    else _report(name, result, line, mesh)
+                    for (name, line, rated), mesh, result
+                    in zip(_line_table(system), meshes, results))
+    out = object.__new__(SystemResult)
+    out.__dict__.update(pose=pose, force=forces.sum(axis=0), moment=moment, lines=reports,
                         euler_order=system.euler_order, time=float(time))
+    return out
+
+
+def _line_table(system) -> tuple[tuple[str, LineModel, bool], ...]:
+    """Each line's name, model and whether it is rated (:func:`_rated`), kept on the
+    (immutable) system after the first call."""
+    table = system.__dict__.get("_line_table")
+    if table is None:
+        table = tuple((name, line, _rated(line))
+                      for name, line in zip(system.line_names, system.lines))
+        system.__dict__["_line_table"] = table
+    return table

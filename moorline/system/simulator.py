@@ -20,7 +20,7 @@ import numpy as np
 from ..dynamics import LineSimulator
 from ..dynamics.simulator import SimulatorState, SolverStats
 from ..errors import ConfigError
-from .kinematics import body_point_motion, check_pose
+from .kinematics import body_point_motion_of, check_pose
 from .model import MooringSystem
 from .results import SystemResult, system_result
 
@@ -66,29 +66,35 @@ class SystemState:
 
 class _FairleadPaths:
     """The fairlead paths of all lines along one pose path, the pose evaluated once per
-    time for all of them."""
+    time for all of them (``motion``: :func:`~moorline.system.kinematics.body_point_motion_of`
+    the system's fairleads)."""
 
-    def __init__(self, path, points: np.ndarray, order: str):
-        self._path, self._points, self._order = path, points, order
-        self._time, self._pose, self._motion = None, None, None
+    __slots__ = ("_path", "_motion_of", "_time", "_pose", "_motion")
+
+    def __init__(self, path, motion):
+        self._path, self._motion_of = path, motion
+        self._time = self._pose = self._motion = None
 
     def pose(self, t: float):
         """``path(t)``: the pose, its rate and acceleration."""
         if t != self._time:
             pose = self._path(t)
-            motion = body_point_motion(*pose, self._points, self._order)
-            self._time, self._pose, self._motion = t, pose, motion
+            self._motion = self._motion_of(*pose)
+            self._time, self._pose = t, pose
         return self._pose
-
-    def motion(self, t: float):
-        self.pose(t)
-        return self._motion
 
     def of_line(self, i: int):
         def path(t: float):
-            position, velocity, acceleration = self.motion(t)
+            if t != self._time:
+                self.pose(t)
+            position, velocity, acceleration = self._motion
             return position[i], velocity[i], acceleration[i]
         return path
+
+
+#: Zero rate and acceleration (read, never written: the kinematics kernel and the line
+#: simulators only read it, and the state keeps a copy).
+_ZERO6 = np.zeros(6)
 
 
 class SystemSimulator:
@@ -105,9 +111,9 @@ class SystemSimulator:
         self.system = system
         self.lines = tuple(LineSimulator(line, **options) for line in system.lines)
         self.meshes = tuple(sim.mesh for sim in self.lines)
+        self._motion = body_point_motion_of(system.fairleads, system.euler_order)
         # the compiled kinematics loaded (or compiled) here, not in the first step
-        body_point_motion(system.neutral_pose, np.zeros(6), np.zeros(6), system.fairleads,
-                          system.euler_order)
+        self._motion(system.neutral_pose, _ZERO6, _ZERO6)
         self._pose: np.ndarray | None = None
         self._rate = np.zeros(6)
         self._result: SystemResult | None = None
@@ -167,25 +173,26 @@ class SystemSimulator:
         """
         self._require_started()
         pose = check_pose(pose)
-        if rate is not None:
-            rate = check_pose(rate, "rate")
-        points, velocities, _ = body_point_motion(
-            pose, np.zeros(6) if rate is None else rate, np.zeros(6), self.system.fairleads,
-            self.system.euler_order)
+        rate = _ZERO6 if rate is None else check_pose(rate, "rate")
+        points, velocities, _ = self._motion(pose, rate, _ZERO6)
         saved = self._snapshot()
         results = []
         try:
-            for i, (sim, point) in enumerate(zip(self.lines, points)):
-                results.append(sim.advance(time, point, None if rate is None
-                                           else velocities[i]))
+            if rate is _ZERO6:
+                for sim, point in zip(self.lines, points):
+                    results.append(sim.advance(time, point))
+            else:
+                for sim, point, velocity in zip(self.lines, points, velocities):
+                    results.append(sim.advance(time, point, velocity))
         except ConfigError as exc:
             self.set_state(saved)
-            raise ConfigError(f"pose {np.round(pose, 6).tolist()}: lines[{i}].{exc.field}",
-                              exc.value, exc.allowed) from None
+            raise ConfigError(f"pose {np.round(pose, 6).tolist()}: "
+                              f"lines[{len(results)}].{exc.field}", exc.value,
+                              exc.allowed) from None
         except BaseException:
             self.set_state(saved)
             raise
-        return self._finish(time, pose, np.zeros(6) if rate is None else rate, results)
+        return self._finish(time, pose, rate, results)
 
     def advance_path(self, time: float, path) -> SystemResult:
         """Advance to ``time`` with the pose following ``path(t) -> (pose, rate,
@@ -197,22 +204,24 @@ class SystemSimulator:
         ConvergenceError  if a line's step fails.
         """
         self._require_started()
-        if not (math.isfinite(time) and time > self.time):
-            raise ValueError(f"time {time!r} must be finite and later than {self.time!r}")
-        paths = _FairleadPaths(path, self.system.fairleads, self.system.euler_order)
-        saved = self._snapshot()
+        lines = self.lines
+        states = tuple(sim.state for sim in lines)     # to go back to (see _snapshot)
+        start = states[0].time
+        if not (math.isfinite(time) and time > start):
+            raise ValueError(f"time {time!r} must be finite and later than {start!r}")
+        paths = _FairleadPaths(path, self._motion)
         results = []
         try:
-            for i, sim in enumerate(self.lines):
+            for i, sim in enumerate(lines):
                 results.append(sim.advance_path(time, paths.of_line(i)))
         except ConfigError as exc:
-            self.set_state(saved)
+            self.set_state(SystemState(start, self._pose, self._rate, states))
             raise ConfigError(f"lines[{i}].{exc.field}", exc.value, exc.allowed) from None
         except BaseException:
-            self.set_state(saved)
+            self.set_state(SystemState(start, self._pose, self._rate, states))
             raise
         pose, rate, _ = paths.pose(time)
-        return self._finish(time, np.asarray(pose, float), np.asarray(rate, float), results)
+        return self._finish(time, pose, rate, results)
 
     # ---------------------------------------------------------------- internals
     def _snapshot(self) -> SystemState:
@@ -223,8 +232,8 @@ class SystemSimulator:
                            tuple(sim.state for sim in self.lines))
 
     def _finish(self, time, pose, rate, results) -> SystemResult:
-        self._pose, self._rate = pose.copy(), rate.copy()
-        self._result = system_result(self.system, self.meshes, pose, results, time=time)
+        self._pose, self._rate = np.array(pose, dtype=float), np.array(rate, dtype=float)
+        self._result = system_result(self.system, self.meshes, self._pose, results, time=time)
         return self._result
 
     def _require_started(self) -> None:
