@@ -10,12 +10,17 @@ deck's dtM (2 ms, set by the chain's axial wave speed). MoorDyn gets, at each co
 exact pose path.
 
 Run: python benchmarks/bench_system.py [--duration S]
+     python benchmarks/bench_system.py --baseline TREE [--rounds N]  (this tree's direct
+     SystemSimulator against another source tree's, e.g. a ``git worktree`` of main, in
+     alternated runs: CPU time per call, the least and the median of N rounds each)
 """
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import shutil
+import subprocess
 import sys
 import tempfile
 import time
@@ -72,6 +77,55 @@ def run_moorline(duration: float) -> tuple[float, float]:
     return time.perf_counter() - start, peak
 
 
+def call_times(duration: float) -> list[float]:
+    """CPU time [s] of each :meth:`SystemSimulator.advance_path` call of a direct run
+    (this tree's, or, under :func:`compare`, the baseline tree's)."""
+    sim = SystemSimulator(load_system("oc4-semi-moordyn"))
+    sim.initialise(motion(0.0)[0])
+    clock, out = time.process_time, []
+    for k in range(1, int(round(duration / COUPLING_DT)) + 1):
+        start = clock()
+        sim.advance_path(k * COUPLING_DT, motion)
+        out.append(clock() - start)
+    return out
+
+
+#: One run in a fresh process: moorline from the tree argv[1], imported before this
+#: benchmark (argv[2], whose motion and timing loop both trees share).
+_BASELINE = """
+import json, sys
+sys.path.insert(0, sys.argv[1])
+import moorline
+assert moorline.__file__.startswith(sys.argv[1]), moorline.__file__
+sys.path.insert(0, sys.argv[2])
+from bench_system import call_times
+print(json.dumps(sum(call_times(float(sys.argv[3])))))
+"""
+
+
+def compare(baseline: Path, duration: float, rounds: int) -> None:
+    """This tree's direct runs against ``baseline``'s (a source tree with the same
+    benchmark's motion), alternated, each in a fresh process so both load their kernels
+    from the cache alike; CPU time per call."""
+    here = Path(__file__).resolve().parent
+    runs: dict[str, list[float]] = {"baseline": [], "this tree": []}
+    for _ in range(rounds):
+        for name, root in (("baseline", baseline.resolve()), ("this tree", ROOT)):
+            out = subprocess.run(
+                [sys.executable, "-c", _BASELINE, str(root), str(here), str(duration)],
+                capture_output=True, text=True, check=True, cwd=here,
+                env={**os.environ, "PYTHONPATH": ""})
+            runs[name].append(float(out.stdout.split()[-1]))
+    steps = int(round(duration / COUPLING_DT))
+    print(f"oc4-semi direct, {duration:g} s, {steps} calls of {COUPLING_DT} s, {rounds} "
+          f"alternated rounds, CPU time, load {os.getloadavg()[0]:.2f}")
+    for name, walls in runs.items():
+        best, median = min(walls) / steps, float(np.median(walls)) / steps
+        print(f"  {name:10s} {best * 1e6:7.1f} us per call (median {median * 1e6:6.1f}), "
+              f"RTF {COUPLING_DT / best:7.1f}")
+    print(f"  speed-up (least): {min(runs['baseline']) / min(runs['this tree']):.3f}")
+
+
 def run_fmu(fmu: Path, duration: float) -> float:
     """Wall time [s] of one run of MooringSystem.fmu through fmpy (pose and rates set at
     each communication point, the FMU's standard input timing)."""
@@ -121,7 +175,12 @@ def run_moordyn(deck: Path, duration: float) -> tuple[float, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=60.0, help="simulated time [s]")
+    parser.add_argument("--baseline", metavar="TREE", type=Path,
+                        help="compare this tree's direct runs with another source tree's")
+    parser.add_argument("--rounds", type=int, default=7, help="rounds with --baseline")
     args = parser.parse_args()
+    if args.baseline:
+        return compare(args.baseline, args.duration, args.rounds)
     print(f"oc4-semi (3 x 20 segments), 6-DOF motion, {args.duration:g} s, coupling step "
           f"{COUPLING_DT} s, best of {REPEATS}")
     ours = [run_moorline(args.duration) for _ in range(REPEATS)]

@@ -195,17 +195,17 @@ def system_result(system, meshes, pose: np.ndarray, results: list[LineResult], *
     the pose placed there), global axes."""
     pose = np.array(pose, dtype=float)
     n = len(results)
-    # the fairlead positions and forces of all lines gathered in one array
+    # the fairlead positions and forces of all lines gathered in one array; the moment's
+    # sums over the lines are the BLAS dot products they always were (bit for bit)
     ends = np.array([r.positions[-1] for r in results] + [r.fairlead_force for r in results])
     forces = ends[n:]
     (a0, a1, a2), (f0, f1, f2) = (ends[:n] - pose[:3]).T, forces.T
-    dot = np.dot
-    moment = np.array([dot(a1, f2) - dot(a2, f1), dot(a2, f0) - dot(a0, f2),
-                       dot(a0, f1) - dot(a1, f0)])
-    reports = tuple(line_report(name, line, mesh, result) if rated
-                    else _report(name, result, line, mesh)
-                    for (name, line, rated), mesh, result
-                    in zip(_line_table(system), meshes, results))
+    moment = np.array([a1.dot(f2) - a2.dot(f1), a2.dot(f0) - a0.dot(f2),
+                       a0.dot(f1) - a1.dot(f0)])
+    reports = tuple([line_report(name, line, mesh, result) if rated
+                     else _report(name, result, line, mesh)
+                     for (name, line, rated), mesh, result
+                     in zip(_line_table(system), meshes, results)])
     out = object.__new__(SystemResult)
     out.__dict__.update(pose=pose, force=forces.sum(axis=0), moment=moment, lines=reports,
                         euler_order=system.euler_order, time=float(time))
