@@ -15,6 +15,7 @@ angles, so at a pose with large angles it depends on the sequence.
 """
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
@@ -36,6 +37,9 @@ def check_order(order: str) -> str:
 
 def check_pose(pose, name: str = "pose") -> np.ndarray:
     """A pose as a float array (6,) [m, rad]; ConfigError unless six finite numbers."""
+    if type(pose) is np.ndarray and pose.dtype == np.float64 and pose.shape == (6,) \
+            and all(map(math.isfinite, pose.tolist())):
+        return pose                    # the common case, checked in plain floats
     try:
         arr = np.asarray(pose, dtype=float)
     except (TypeError, ValueError):
