@@ -86,3 +86,35 @@ def test_advance_with_pose_rates_and_failed_call_leaves_state():
     for a, b in zip(before.lines, after.lines):
         np.testing.assert_array_equal(a.positions, b.positions)
     assert after.time == before.time
+
+
+def test_failed_advance_path_leaves_every_line_and_the_next_call_repeats():
+    """advance_path along a path whose end takes the second line out of reach raises a
+    ConfigError naming it, after the first line has stepped: every line goes back, and the
+    next call gives bit for bit what a simulator that never failed gives."""
+    system = load_system("oc4-semi")
+    zero = np.zeros(6)
+
+    def good(t):
+        return np.array([0.2 * t, 0, 0, 0, 0, 0.001 * t]), zero, zero
+
+    def bad(t):
+        return (np.array([300.0, 0, 0, 0, 0, 0]) if t > 0.55 else good(t)[0]), zero, zero
+
+    sim, twin = SystemSimulator(system), SystemSimulator(system)
+    for s in (sim, twin):
+        s.initialise()
+        s.advance_path(0.5, good)
+    before = sim.get_state()
+    with pytest.raises(ConfigError, match=r"lines\[1\]"):
+        sim.advance_path(0.6, bad)
+    after = sim.get_state()
+    assert after.time == before.time and np.array_equal(after.pose, before.pose)
+    for a, b in zip(before.lines, after.lines):
+        np.testing.assert_array_equal(a.positions, b.positions)
+        np.testing.assert_array_equal(a.velocities, b.velocities)
+    ours, theirs = sim.advance_path(0.6, good), twin.advance_path(0.6, good)
+    assert np.array_equal(ours.force, theirs.force) and \
+        np.array_equal(ours.moment, theirs.moment)
+    # the work of the failed call stays counted: the first line's one step
+    assert sim.stats.steps == twin.stats.steps + 1
