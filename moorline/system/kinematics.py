@@ -146,9 +146,10 @@ _AXES = {name: np.array(axes, dtype=np.int64) for name, axes in EULER_ORDERS.ite
 def _vector(value) -> np.ndarray:
     """``value`` as a C-contiguous, writeable float array (the type the kernel is compiled
     for), copied only where needed."""
-    if type(value) is np.ndarray and value.dtype == np.float64 and value.flags.c_contiguous \
-            and value.flags.writeable:
-        return value
+    if type(value) is np.ndarray and value.dtype == np.float64:
+        flags = value.flags
+        if flags.c_contiguous and flags.writeable:
+            return value
     return np.array(value, dtype=float)
 
 

@@ -175,7 +175,7 @@ class SystemSimulator:
         pose = check_pose(pose)
         rate = _ZERO6 if rate is None else check_pose(rate, "rate")
         points, velocities, _ = self._motion(pose, rate, _ZERO6)
-        saved = self._snapshot()
+        states = tuple(sim.state for sim in self.lines)     # to go back to (_snapshot)
         results = []
         try:
             if rate is _ZERO6:
@@ -185,12 +185,12 @@ class SystemSimulator:
                 for sim, point, velocity in zip(self.lines, points, velocities):
                     results.append(sim.advance(time, point, velocity))
         except ConfigError as exc:
-            self.set_state(saved)
+            self._roll_back(states)
             raise ConfigError(f"pose {np.round(pose, 6).tolist()}: "
                               f"lines[{len(results)}].{exc.field}", exc.value,
                               exc.allowed) from None
         except BaseException:
-            self.set_state(saved)
+            self._roll_back(states)
             raise
         return self._finish(time, pose, rate, results)
 
@@ -215,10 +215,10 @@ class SystemSimulator:
             for i, sim in enumerate(lines):
                 results.append(sim.advance_path(time, paths.of_line(i)))
         except ConfigError as exc:
-            self.set_state(SystemState(start, self._pose, self._rate, states))
+            self._roll_back(states)
             raise ConfigError(f"lines[{i}].{exc.field}", exc.value, exc.allowed) from None
         except BaseException:
-            self.set_state(SystemState(start, self._pose, self._rate, states))
+            self._roll_back(states)
             raise
         pose, rate, _ = paths.pose(time)
         return self._finish(time, pose, rate, results)
@@ -230,6 +230,11 @@ class SystemSimulator:
         copies them when it restores); the pose arrays are replaced, never written."""
         return SystemState(self.time, self._pose, self._rate,
                            tuple(sim.state for sim in self.lines))
+
+    def _roll_back(self, states) -> None:
+        """Back to the lines' ``states`` taken at the start of a failed call (as
+        :meth:`_snapshot`, made only when a call fails)."""
+        self.set_state(SystemState(states[0].time, self._pose, self._rate, states))
 
     def _finish(self, time, pose, rate, results) -> SystemResult:
         self._pose, self._rate = np.array(pose, dtype=float), np.array(rate, dtype=float)
