@@ -186,25 +186,44 @@ def _derived(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarray,
     The internal force at a node is its reaction at the two ends and the mean of its two
     segments' tension vectors inside; only the two nodes of the TDP's segment are needed
     (the same arithmetic as :func:`touchdown` over all nodes, at a fraction of the cost).
+    The segment lengths and the embedded lengths are numpy's (one call each over all
+    segments); the TDP is Python floats over the few numbers of its segment's neighbourhood
+    (the same IEEE operations in the same order as the numpy expressions, without their
+    per-call overhead: a result's derived fields are read after every output step).
     """
     delta = positions[1:] - positions[:-1]          # as SegmentGeometry.of
     length = np.sqrt(np.einsum("ij,ij->i", delta, delta))
-    last = len(positions) - 1
-
-    def node_tension(k: int) -> np.ndarray:
-        if k == 0:
-            return node_force[0]
-        if k == last:
-            return -node_force[-1]
-        (ta, tb), (la, lb) = tension[k - 1:k + 1].tolist(), length[k - 1:k + 1].tolist()
-        return np.array([0.5 * (ta * (da / la) + tb * (db / lb))
-                         for da, db in zip(delta[k - 1].tolist(), delta[k].tolist())])
-
+    embedded = float(np.dot(length, fraction)), float(np.dot(unstretched, fraction))
     j = _last_crossing(positions[:, 2], mudline)
     if j is None:
-        tdp, tdp_force = positions[0].copy(), node_force[0].copy()
-    else:
-        tdp, tdp_force = _interpolated(positions, (node_tension(j), node_tension(j + 1)), j,
-                                       mudline)
-    return (tdp, tdp_force, float(np.dot(length, fraction)),
-            float(np.dot(unstretched, fraction)))
+        return (positions[0].copy(), node_force[0].copy(), *embedded)
+    last = len(positions) - 1
+    lo = j - 1 if j > 0 else 0                      # nodes lo .. j + 2 around segment j
+    nodes = positions[lo:j + 3].tolist()
+    seg_length, seg_tension = length[lo:j + 2].tolist(), tension[lo:j + 2].tolist()
+    ends = []                                       # the internal force at nodes j, j + 1
+    for k in (j, j + 1):
+        if k == 0:
+            ends.append(node_force[0].tolist())
+        elif k == last:
+            fx, fy, fz = node_force[last].tolist()
+            ends.append((-fx, -fy, -fz))
+        else:
+            i = k - lo
+            ends.append(_mean_tension(nodes[i - 1], nodes[i], nodes[i + 1], seg_tension[i - 1],
+                                      seg_tension[i], seg_length[i - 1], seg_length[i]))
+    (x0, y0, z0), (x1, y1, z1) = nodes[j - lo], nodes[j + 1 - lo]
+    (fx0, fy0, fz0), (fx1, fy1, fz1) = ends
+    t = (mudline - z0) / (z1 - z0)                  # as _interpolated and _blend
+    s = 1 - t
+    return (np.array((s * x0 + t * x1, s * y0 + t * y1, s * z0 + t * z1)),
+            np.array((s * fx0 + t * fx1, s * fy0 + t * fy1, s * fz0 + t * fz1)), *embedded)
+
+
+def _mean_tension(a, b, c, ta: float, tb: float, la: float, lb: float) -> tuple:
+    """The internal force at node b between nodes a and c, in Python floats: the mean of its
+    two segments' tension vectors, ``0.5 (T_a (b - a) / l_a + T_b (c - b) / l_b)``."""
+    (xa, ya, za), (xb, yb, zb), (xc, yc, zc) = a, b, c
+    return (0.5 * (ta * ((xb - xa) / la) + tb * ((xc - xb) / lb)),
+            0.5 * (ta * ((yb - ya) / la) + tb * ((yc - yb) / lb)),
+            0.5 * (ta * ((zb - za) / la) + tb * ((zc - zb) / lb)))

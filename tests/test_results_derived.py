@@ -1,0 +1,89 @@
+"""The derived fields of a line result (TDP position and force, embedded lengths,
+:func:`moorline.results._derived`) are what the straightforward numpy expressions give, bit
+for bit: on the results of a Case A and a Case D run and on perturbed states that put the
+mudline crossing everywhere (none, at either end node, inside)."""
+import math
+
+import numpy as np
+import pytest
+
+from moorline import results
+from moorline.dynamics import LineSimulator
+
+
+def derived_by_numpy(positions, tension, node_force, fraction, unstretched, mudline):
+    """The reference: node tensions of the crossing segment's two nodes and the
+    interpolation to the mudline as whole-array numpy expressions."""
+    delta = positions[1:] - positions[:-1]
+    length = np.sqrt(np.einsum("ij,ij->i", delta, delta))
+    last = len(positions) - 1
+
+    def node_tension(k):
+        if k == 0:
+            return node_force[0]
+        if k == last:
+            return -node_force[-1]
+        return 0.5 * (tension[k - 1] * (delta[k - 1] / length[k - 1])
+                      + tension[k] * (delta[k] / length[k]))
+
+    z = positions[:, 2]
+    crossing = np.flatnonzero((z[:-1] <= mudline) & (mudline < z[1:]))
+    if len(crossing) == 0:
+        tdp, force = positions[0].copy(), node_force[0].copy()
+    else:
+        j = crossing[-1]
+        t = (mudline - z[j]) / (z[j + 1] - z[j])
+        tdp = (1 - t) * positions[j] + t * positions[j + 1]
+        force = (1 - t) * node_tension(j) + t * node_tension(j + 1)
+    return tdp, force, float(np.dot(length, fraction)), float(np.dot(unstretched, fraction))
+
+
+def assert_bitwise(args):
+    ours, ref = results._derived(*args), derived_by_numpy(*args)
+    for a, b in zip(ours, ref):
+        assert type(a) is type(b)
+        assert np.asarray(a).tobytes() == np.asarray(b).tobytes(), (a, b)
+
+
+def captured_states(model, steps, monkeypatch):
+    """The arguments of ``_derived`` of every result of a 6 m / 10 s surge."""
+    seen = []
+    real = results._derived
+    monkeypatch.setattr(results, "_derived", lambda *a: seen.append(a) or real(*a))
+    sim = LineSimulator(model, backend="numba")
+    x0 = sim.initialise().positions[-1].copy()
+    for k in range(1, steps + 1):
+        t = 0.1 * k
+        res = sim.advance(t, x0 + [6.0 * math.sin(2 * math.pi * t / 10.0), 0.0, 0.0])
+        res.tdp_position
+    monkeypatch.undo()
+    return seen
+
+
+@pytest.mark.parametrize("name", ["A", "D"])
+def test_run_results_equal_the_numpy_expressions_bit_for_bit(case, name, monkeypatch):
+    states = captured_states(case(name), 30, monkeypatch)
+    assert len(states) == 31          # the static equilibrium and 30 steps
+    for args in states:
+        assert_bitwise(args)
+
+
+def test_every_crossing_place_equals_the_numpy_expressions_bit_for_bit(case, monkeypatch):
+    """Perturbed copies of a Case A state, the mudline moved so that the last crossing falls
+    on every segment (the end segments included) or on none."""
+    rng = np.random.default_rng(7)
+    base = captured_states(case("A"), 1, monkeypatch)[0]
+    positions, tension, node_force, fraction, unstretched, _ = base
+    n = len(positions)
+    places = set()
+    for _ in range(300):
+        y = positions + rng.normal(scale=0.5, size=positions.shape)
+        y[:, 2] = np.sort(rng.uniform(-120.0, -40.0, n)) if rng.random() < 0.7 else y[:, 2]
+        mudline = float(rng.choice(y[:, 2]) if rng.random() < 0.3 else rng.uniform(-125, -35))
+        args = (y, tension * rng.uniform(0.5, 2.0, n - 1), node_force + rng.normal(size=(n, 3)),
+                rng.uniform(0.0, 1.0, n - 1), unstretched, mudline)
+        z = y[:, 2]
+        hits = np.flatnonzero((z[:-1] <= mudline) & (mudline < z[1:]))
+        places.add(-1 if len(hits) == 0 else int(hits[-1]))
+        assert_bitwise(args)
+    assert {-1, 0, n - 2} <= places and len(places) > 20
