@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from sys import modules as _modules
 from dataclasses import dataclass, field, fields
 
 import numpy as np
@@ -182,6 +183,24 @@ def _derived(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarray,
              fraction: np.ndarray, unstretched: np.ndarray, mudline: float):
     """The TDP position and force and the embedded stretched and unstretched lengths of a
     solved state (the arguments of :func:`line_result`), in :data:`_DERIVED`'s order.
+
+    The segment lengths and the TDP come from the compiled kernel
+    :func:`moorline.kernels.derived.line_tdp` once :func:`moorline.kernels.cache.warm` has
+    compiled it (every simulator of the numba backend), else from :func:`_derived_numpy`
+    (the reference, bit for bit the same); the embedded lengths are numpy's dot products.
+    """
+    compiled = _modules.get("moorline.kernels.derived")
+    if compiled is None or not compiled.WARM:
+        return _derived_numpy(positions, tension, node_force, fraction, unstretched, mudline)
+    length, tdp, tdp_force = compiled.line_tdp(positions, tension, node_force, mudline)
+    return (tdp, tdp_force, float(np.dot(length, fraction)),
+            float(np.dot(unstretched, fraction)))
+
+
+def _derived_numpy(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarray,
+                   fraction: np.ndarray, unstretched: np.ndarray, mudline: float):
+    """The TDP position and force and the embedded stretched and unstretched lengths of a
+    solved state in numpy and Python floats (the reference of :func:`_derived`).
 
     The internal force at a node is its reaction at the two ends and the mean of its two
     segments' tension vectors inside; only the two nodes of the TDP's segment are needed

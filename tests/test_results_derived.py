@@ -1,7 +1,9 @@
 """The derived fields of a line result (TDP position and force, embedded lengths,
 :func:`moorline.results._derived`) are what the straightforward numpy expressions give, bit
 for bit: on the results of a Case A and a Case D run and on perturbed states that put the
-mudline crossing everywhere (none, at either end node, inside)."""
+mudline crossing everywhere (none, at either end node, inside). Both ways of computing them:
+the compiled kernel (:mod:`moorline.kernels.derived`, used once the kernels are warmed) and
+the numpy/Python-float reference :func:`moorline.results._derived_numpy`."""
 import math
 
 import numpy as np
@@ -9,6 +11,8 @@ import pytest
 
 from moorline import results
 from moorline.dynamics import LineSimulator
+from moorline.kernels import derived
+from moorline.kernels.cache import warm
 
 
 def derived_by_numpy(positions, tension, node_force, fraction, unstretched, mudline):
@@ -39,10 +43,22 @@ def derived_by_numpy(positions, tension, node_force, fraction, unstretched, mudl
 
 
 def assert_bitwise(args):
-    ours, ref = results._derived(*args), derived_by_numpy(*args)
-    for a, b in zip(ours, ref):
-        assert type(a) is type(b)
-        assert np.asarray(a).tobytes() == np.asarray(b).tobytes(), (a, b)
+    warm()
+    ref = derived_by_numpy(*args)
+    for ours in (results._derived(*args), results._derived_numpy(*args)):
+        for a, b in zip(ours, ref):
+            assert type(a) is type(b)
+            assert np.asarray(a).tobytes() == np.asarray(b).tobytes(), (a, b)
+
+
+def test_warmed_kernels_compute_the_derived_fields(monkeypatch):
+    """After warm(), a result's derived fields come from the compiled kernel."""
+    warm()
+    calls, kernel = [], derived.line_tdp
+    monkeypatch.setattr(derived, "line_tdp", lambda *a: calls.append(1) or kernel(*a))
+    y = np.column_stack([np.arange(4.0), np.zeros(4), [-101.0, -100.5, -99.0, -90.0]])
+    res = results.line_result(y, np.ones(3), np.zeros((4, 3)), np.zeros(3), np.ones(3), -100.0)
+    assert res.tdp_position[0] == pytest.approx(4 / 3) and calls == [1]
 
 
 def captured_states(model, steps, monkeypatch):

@@ -47,6 +47,7 @@ def warm() -> float:
     """Compile or load every kernel once per process; the seconds it took (0 if done)."""
     if _warmed:
         return 0.0
+    from . import derived
     from .kinematics import body_point_motion
     from .loads import dynamic_loads, static_loads
     from .statics import solve_static
@@ -72,14 +73,16 @@ def warm() -> float:
     z6 = np.zeros(6)
     body_point_motion(z6, z6.copy(), z6.copy(), np.zeros((2, 3)),
                       np.array([2, 1, 0], dtype=np.int64), np.empty((3, 2, 3)))
+    derived.line_tdp(y, np.ones(3), f, -0.5)
+    derived.WARM.append(True)           # results use it from now on (moorline.results)
     _warmed.append(time.perf_counter() - t0)
     return _warmed[0]
 
 
 def _cached_kernels():
     """(kernel, its numba cache) of every cached kernel of this package."""
-    from . import kinematics, loads, lu, statics, step
-    for module in (loads, lu, step, statics, kinematics):
+    from . import derived, kinematics, loads, lu, statics, step
+    for module in (loads, lu, step, statics, kinematics, derived):
         for value in vars(module).values():
             cache = getattr(value, "_cache", None)
             if (getattr(cache, "_cache_path", None) is not None

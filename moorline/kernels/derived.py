@@ -1,0 +1,66 @@
+"""Compiled derived fields of a line result: the segment lengths and the touchdown point
+(TDP) with the line's internal force there, the compiled counterpart of
+:func:`moorline.results._derived_numpy` (the same IEEE operations in the same order: held
+to it bit for bit by tests/test_results_derived.py). The embedded lengths stay numpy's
+dot products (BLAS sums in its own order), in :func:`moorline.results._derived`.
+
+Imported by :func:`moorline.kernels.cache.warm` only: a result uses this kernel once it is
+compiled (or loaded) there, never compiling it in a step.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .jit import inlined, kernel
+
+#: Non-empty once :func:`moorline.kernels.cache.warm` has compiled (or loaded) the kernel.
+WARM: list[bool] = []
+
+
+@kernel
+def line_tdp(positions, tension, node_force, mudline):
+    """Segment lengths (n_seg,) [m], TDP position (3,) [m] and the internal force there
+    (3,) [N] (toward the fairlead) of a solved state; the TDP is on the last segment j
+    with z[j] <= mudline < z[j + 1], interpolated linearly, else the padeye."""
+    n = positions.shape[0]
+    length = np.empty(n - 1)
+    for i in range(n - 1):
+        dx = positions[i + 1, 0] - positions[i, 0]
+        dy = positions[i + 1, 1] - positions[i, 1]
+        dz = positions[i + 1, 2] - positions[i, 2]
+        # numpy's einsum('ij,ij->i') over rows of 3 sums x and z first (two SIMD lanes,
+        # then the tail): the same order here, so the lengths are its bit for bit
+        length[i] = math.sqrt((dx * dx + dz * dz) + dy * dy)
+    tdp, force = np.empty(3), np.empty(3)
+    j = -1
+    for i in range(n - 2, -1, -1):
+        if positions[i, 2] <= mudline < positions[i + 1, 2]:
+            j = i
+            break
+    if j < 0:
+        for c in range(3):
+            tdp[c], force[c] = positions[0, c], node_force[0, c]
+        return length, tdp, force
+    t = (mudline - positions[j, 2]) / (positions[j + 1, 2] - positions[j, 2])
+    s = 1 - t
+    for c in range(3):
+        tdp[c] = s * positions[j, c] + t * positions[j + 1, c]
+        force[c] = (s * _node_tension(positions, tension, node_force, length, j, c)
+                    + t * _node_tension(positions, tension, node_force, length, j + 1, c))
+    return length, tdp, force
+
+
+@inlined
+def _node_tension(positions, tension, node_force, length, k, c):
+    """Component c of the internal force at node k: the reaction at an end, inside the mean
+    of its two segments' tension vectors, ``0.5 (T_a d_a / l_a + T_b d_b / l_b)``."""
+    last = positions.shape[0] - 1
+    if k == 0:
+        return node_force[0, c]
+    if k == last:
+        return -node_force[last, c]
+    da = positions[k, c] - positions[k - 1, c]
+    db = positions[k + 1, c] - positions[k, c]
+    return 0.5 * (tension[k - 1] * (da / length[k - 1]) + tension[k] * (db / length[k]))
