@@ -97,7 +97,10 @@ MUTATIONS = (
              "taut string's frequency with added mass; Eq. 7 by hand"),
     Mutation("tdp-farthest-crossing", "TDP taken at the mudline crossing farthest from the "
              "fairlead",
-             (Edit("moorline/results.py", "    j = crossing[-1]\n", "    j = crossing[0]\n"),),
+             (Edit("moorline/results.py", "    for j in range(len(zs) - 2, -1, -1):\n",
+                   "    for j in range(len(zs) - 1):\n"),
+              Edit("moorline/kernels/derived.py", "    for i in range(n - 2, -1, -1):\n",
+                   "    for i in range(n - 1):\n")),
              "touchdown of a profile with several crossings, by hand"),
     Mutation("soil-friction-sign", "static soil friction toward the fairlead instead of the "
              "padeye (force and stiffness)",
