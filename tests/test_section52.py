@@ -111,9 +111,9 @@ def test_wave_surge_means_of_c_and_d_below_case_a():
             assert relative_to_a(stats, letter, load, "mean") < 0, (load, letter)
 
 
-@pytest.mark.xfail(reason="measured: Case D's peak is within 0.2% of Case A's (5780 vs 5789 kN at "
-                          "rho_inf 0; 5804 vs 5791 at rho_inf 0.5): below what the numerical "
-                          "damping moves; the paper has D 2.8% above A")
+@pytest.mark.xfail(reason="measured: Case D's peak is 0.16% below Case A's (5780 vs 5789 kN, the "
+                          "default scheme, rho_inf 0, at 0.05 s steps): less than the scheme's "
+                          "numerical damping moves a peak; the paper has D 2.8% above A")
 def test_wave_surge_case_d_peak_above_case_a():
     assert (wave("D").last_period_stats(10.0)["fairlead_tension"]["max"]
             > wave("A").last_period_stats(10.0)["fairlead_tension"]["max"])
