@@ -390,11 +390,12 @@ class LineModel(_ArrayValue):
         more than :data:`MAX_CHORD_STRAIN`.
         """
         point = _point(name, position)
+        x, y, z = point.tolist()      # plain floats: simulators check every step's target
         mudline = self.environment.mudline
-        if point[2] <= mudline:
+        if z <= mudline:
             raise ConfigError(name, point.tolist(), f"z must be above the mudline ({mudline:g} m)")
-        offset = point - self.anchor
-        chord = math.sqrt(offset.dot(offset))      # = np.linalg.norm(offset), without its overhead
+        ax, ay, az = self.anchor.tolist()
+        chord = math.sqrt((x - ax) ** 2 + (y - ay) ** 2 + (z - az) ** 2)
         reach = self.length * (1.0 + MAX_CHORD_STRAIN)
         if chord > reach:
             raise ConfigError(name, point.tolist(),

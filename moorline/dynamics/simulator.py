@@ -19,7 +19,7 @@ from ..forces.assembly import LineForces
 from ..forces.fluid import FluidKinematics
 from ..kernels.assembly import CompiledLineForces, line_forces
 from ..mesh import Mesh, discretise
-from ..model import MAX_CHORD_STRAIN, LineModel
+from ..model import LineModel
 from ..newton import MAX_STEP, TOLERANCE
 from ..results import LineResult, line_result
 from ..statics import solve_static
@@ -165,11 +165,6 @@ class LineSimulator:
         self._unstretched = self.mesh.length.copy()       # shared by the results
         self._unstretched.flags.writeable = False
         self._mudline = float(model.environment.mudline)
-        self._anchor = tuple(float(v) for v in model.anchor)
-        reach = model.length * (1.0 + MAX_CHORD_STRAIN)
-        # squared chords surely inside check_fairlead's bounds (1e-6 m, reach), with a
-        # margin for the rounding of the two ways of computing a chord
-        self._chord_range = ((2e-6) ** 2, (reach * (1 - 1e-12)) ** 2)
         self._state: SimulatorState | None = None
         self._result: LineResult | None = None
         self._fairlead_velocity = np.zeros(3)
@@ -224,11 +219,7 @@ class LineSimulator:
         call's end and ``velocity`` at this one's.
         """
         state = self.state
-        if type(fairlead) is np.ndarray and fairlead.dtype == np.float64 \
-                and self._within_reach(fairlead):
-            target = fairlead.copy()
-        else:
-            target = self.model.check_fairlead(fairlead, "fairlead")
+        target = self.model.check_fairlead(fairlead, "fairlead")
         if not (math.isfinite(time) and time > state.time):
             raise ValueError(f"time {time!r} must be finite and later than {state.time!r}")
         if velocity is None:
@@ -239,7 +230,8 @@ class LineSimulator:
                 raise ValueError(f"velocity {velocity!r} must be three finite numbers")
             path = FairleadPath(state.time, float(time), state.positions[-1], target,
                                 self._fairlead_velocity, v1)
-        return self.advance_path(float(time), path)
+        time = float(time)
+        return self._follow(time, path, path(time))     # its end is the checked target
 
     def advance_path(self, time: float, path) -> LineResult:
         """Advance to ``time`` with the fairlead following ``path(t) -> (position, velocity,
@@ -250,10 +242,15 @@ class LineSimulator:
         ConfigError  if the path's end point is out of the line's reach.
         ConvergenceError  if a step fails (see the class).
         """
-        state = self.state
+        self._require_started()
         end = path(time)
-        if not self._within_reach(end[0]):
-            self.model.check_fairlead(end[0], "fairlead")
+        self.model.check_fairlead(end[0], "fairlead")
+        return self._follow(time, path, end)
+
+    # ---------------------------------------------------------------- internals
+    def _follow(self, time: float, path, end) -> LineResult:
+        """:meth:`advance_path` with the path's end point ``end = path(time)`` checked."""
+        state = self._state
         at = functools.partial(_memo, path, time, end)     # the end point evaluated once
         owned = False
         if self.adaptive:
@@ -277,7 +274,6 @@ class LineSimulator:
         self._result = self._result_of(state, *last, owned=owned)
         return self._result
 
-    # ---------------------------------------------------------------- internals
     def _require_started(self) -> None:
         if self._state is None:
             raise RuntimeError("call initialise() first")
@@ -401,20 +397,6 @@ class LineSimulator:
                            self._mudline, owned=owned, iterations=iterations,
                            residual=residual, time=state.time,
                            velocities=state.velocities.copy())
-
-    def _within_reach(self, point) -> bool:
-        """Whether ``point`` passes :meth:`LineModel.check_fairlead` for sure (finite,
-        above the mudline, within reach, off the padeye), in plain floats; False sends it
-        to the model's check for its verdict and message."""
-        if type(point) is not np.ndarray or point.shape != (3,):
-            return False
-        x, y, z = point.tolist()
-        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)) \
-                or z <= self._mudline:
-            return False
-        ax, ay, az = self._anchor
-        chord2 = (x - ax) ** 2 + (y - ay) ** 2 + (z - az) ** 2
-        return self._chord_range[0] < chord2 < self._chord_range[1]
 
     def _evaluate(self, state: SimulatorState) -> LineResult:
         """Result of a restored state (the loads at its positions and velocities)."""
