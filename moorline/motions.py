@@ -192,6 +192,14 @@ class Harmonic(_Motion):
         return origin + terms[:, 0], terms[:, 1], terms[:, 2]
 
 
+
+def array_digest(*arrays: np.ndarray) -> str:
+    """A short hash (16 hex digits) of the arrays' bytes: a table's identity in a case id."""
+    h = hashlib.sha256()
+    for arr in arrays:
+        h.update(np.ascontiguousarray(arr).tobytes())
+    return h.hexdigest()[:16]
+
 @dataclass(frozen=True, eq=False)
 class MotionTable(_Motion):
     """Fairlead positions sampled in time, interpolated in between.
@@ -308,10 +316,7 @@ class MotionTable(_Motion):
 
     def digest(self) -> str:
         """A short hash of the table's values (its identity in a case id)."""
-        h = hashlib.sha256()
-        for arr in (self.times, self.positions):
-            h.update(np.ascontiguousarray(arr).tobytes())
-        return h.hexdigest()[:16]
+        return array_digest(self.times, self.positions)
 
     def parameters(self) -> dict:
         return {"kind": self.kind, "source": self.source, "interpolation": self.interpolation,

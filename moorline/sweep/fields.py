@@ -13,7 +13,7 @@ from ..runs import SolverOptions
 _MODEL_PARTS = ("environment", "soil", "seabed", "mesh")
 _SECTION = re.compile(r"sections\[(\d+)\]\.(\w+)$")
 #: The error of an unknown varied name of a line case.
-_UNKNOWN = ("unknown field; vary motion.<field>, duration, output_dt, solver.<option>, "
+_UNKNOWN = ("unknown field; vary motion.<field>, duration, output_dt, window, solver.<option>, "
             "environment.<field>, soil.<field>, seabed.<field>, mesh.<field> or "
             "sections[i].<field>")
 

@@ -14,7 +14,6 @@ prescribed 6-DOF vessel motion, as values that pickle, and its table row.
 """
 from __future__ import annotations
 
-import hashlib
 import math
 import time
 from dataclasses import dataclass, field, fields
@@ -24,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError
-from ..motions import Surge
+from ..motions import Surge, array_digest
 from ..runs import LoadCase, SolverOptions, _digest, _LineRating
 from ..system.model import MooringSystem
 from .line_case import failed_row, outcome, work
@@ -178,10 +177,7 @@ class PoseTable:
         return lambda t: (spline(t), d1(t), d2(t))
 
     def digest(self) -> str:
-        h = hashlib.sha256()
-        for arr in (self.times, self.poses):
-            h.update(np.ascontiguousarray(arr).tobytes())
-        return h.hexdigest()[:16]
+        return array_digest(self.times, self.poses)
 
     def parameters(self) -> dict:
         return {"kind": self.kind, "source": self.source, "samples": len(self.times),

@@ -115,12 +115,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
                         neutral=system.neutral_pose)
         duration = args.periods * args.period
         label = f"{args.dof} a = {args.amplitude:g}, T = {args.period:g} s"
+    from ..runs import SolverOptions
     from ..solver_flags import check_step_control
     check_step_control(args)
-    options = {"dt_max": args.dt_max} if args.dt_max else {}
-    options.update({name: getattr(args, name) for name in ("adaptive", "rtol")
-                    if getattr(args, name) is not None})
-    sim = SystemSimulator(system, **options)
+    options = SolverOptions(dt_max=args.dt_max or None, adaptive=args.adaptive,
+                            rtol=args.rtol)
+    sim = SystemSimulator(system, **options.keywords())
     sim.initialise(path(0.0)[0])
     series: SystemSeries = run_motion(sim, path, duration, args.dt)
     if args.csv:
