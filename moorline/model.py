@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
+from functools import cached_property
 
 import numpy as np
 
@@ -382,6 +383,12 @@ class LineModel(_ArrayValue):
     def length(self) -> float:
         """Unstretched length of the whole line [m]."""
         return float(sum(s.length for s in self.sections))
+
+    @cached_property
+    def rated(self) -> bool:
+        """Whether any section declares a ``breaking_load`` (its utilisation is reported
+        and checked)."""
+        return any(section.breaking_load is not None for section in self.sections)
 
     def check_fairlead(self, position, name: str = "fairlead.position") -> np.ndarray:
         """Validate a fairlead position: finite, above the mudline, within reach.

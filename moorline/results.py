@@ -189,7 +189,9 @@ def _derived(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarray,
     compiled it (every simulator of the numba backend), else from :func:`_derived_numpy`
     (the reference, bit for bit the same); the embedded lengths are numpy's dot products.
     """
-    compiled = _modules.get("moorline.kernels.derived")
+    # this copy's kernels (an FMU loads the package under its own name, and the host may
+    # have imported another moorline whose warm flag says nothing about this one)
+    compiled = _modules.get(__package__ + ".kernels.derived")
     if compiled is None or not compiled.WARM:
         return _derived_numpy(positions, tension, node_force, fraction, unstretched, mudline)
     length, tdp, tdp_force = compiled.line_tdp(positions, tension, node_force, mudline)

@@ -24,10 +24,8 @@ require("fmpy")
 from fmpy.fmi1 import FMICallException  # noqa: E402
 from fmpy.validation import validate_fmu  # noqa: E402
 
-from moorline.fmu.host import FmuFile, FmuInstance  # noqa: E402
-from moorline.fmu.system import (OSP_NAMESPACE, system_channels, system_engine,  # noqa: E402
-                                 system_parameters)
-from moorline.fmu.timing import InputHistory  # noqa: E402
+from moorline.fmu.host import FmuFile, FmuInstance, engine_reference  # noqa: E402
+from moorline.fmu.system import OSP_NAMESPACE, system_channels, system_engine  # noqa: E402
 from moorline.system import SystemStatics, load_system  # noqa: E402
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
@@ -57,20 +55,7 @@ def fmu(tmp_path_factory) -> FmuFile:
 
 def reference(config: str, times, inputs) -> np.ndarray:
     """The FMU's computation without the FMU (standard input timing)."""
-    params = {p.name: p.default for p in system_parameters()}
-    params["config"] = config
-    model = load_system(config)
-    engine = system_engine(model.n_lines)(params, model)
-    history = InputHistory("standard")
-    history.start(float(times[0]), inputs[0])
-    rows = [CHANNELS.output_values(engine.initialise(np.asarray(inputs[0], float),
-                                                     float(times[0])))]
-    for k in range(1, len(times)):
-        t0, h = float(times[k - 1]), float(times[k] - times[k - 1])
-        target, velocity, entries = history.step_end(t0, h, inputs[k - 1])
-        rows.append(CHANNELS.output_values(engine.advance(t0 + h, target, velocity)))
-        history.commit(entries)
-    return np.array(rows)
+    return engine_reference(system_engine(load_system(config).n_lines), config, times, inputs)
 
 
 def test_model_description(fmu):

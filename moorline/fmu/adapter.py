@@ -581,14 +581,13 @@ class ChannelSlave(Fmi2Slave):
             return f"the model is not initialised: {self._init_error or 'no initialisation'}"
         if not (math.isfinite(t0) and math.isfinite(h) and h > 0.0):
             return "the communication step must be finite and positive"
-        values = self._values
-        inputs = [values[vr] for vr in self._position_vrs]
+        inputs = self._inputs
         for k, value in enumerate(inputs):
             if not math.isfinite(value):
                 return f"input {self._positions[k].name} = {value!r} is not a finite number"
         velocities = None
         if self._velocities_set:
-            velocities = [values[vr] for vr in self._velocity_vrs]
+            velocities = self._velocities
             if not all(map(math.isfinite, velocities)):
                 return f"velocity inputs {velocities} are not finite numbers"
         t_now = engine.time
@@ -611,6 +610,7 @@ class ChannelSlave(Fmi2Slave):
             self._restore(saved)
             return f"inputs {target.tolist()} at t = {t1!r} s: the solution is not finite"
         self._history.commit(entries)
+        values = self._values
         for vr, value in zip(self._eager_vrs, outputs):
             values[vr] = value
         self._due = result if self._lazy else None

@@ -54,23 +54,17 @@ LINE_CHANNELS = ChannelTable([
 ])
 
 
-def simulator_default(name: str):
-    """The default of :class:`~moorline.dynamics.LineSimulator`'s keyword ``name`` (the
-    FMUs' parameters start at the solver's own defaults: one source of truth)."""
-    import inspect
-
-    from ..dynamics import LineSimulator
-    return inspect.signature(LineSimulator).parameters[name].default
-
-
 def error_control_parameters() -> tuple[Parameter, ...]:
-    """``adaptive`` and ``rtol``: the solver's error-controlled internal steps (issue 15)."""
+    """``adaptive`` and ``rtol``: the solver's error-controlled internal steps (issue 15),
+    their defaults the solver's own."""
+    from ..dynamics.control import DEFAULT_RTOL
+    from ..dynamics.simulator import DEFAULT_ADAPTIVE
     return (
         Parameter("adaptive", bool, "choose the internal steps by local error control "
                   "(rtol; at most dt_max long) instead of equal steps of dt_max",
-                  bool(simulator_default("adaptive"))),
+                  DEFAULT_ADAPTIVE),
         Parameter("rtol", float, "relative tolerance of the error control (used when "
-                  "adaptive)", float(simulator_default("rtol"))),
+                  "adaptive)", DEFAULT_RTOL),
     )
 
 

@@ -114,7 +114,7 @@ class LineReport:
 def line_report(name: str, model: LineModel, mesh: Mesh, result: LineResult) -> LineReport:
     """Summarise one solved line; warns when a section's utilisation exceeds 1."""
     report = _report(name, result, model, mesh)
-    if _rated(model):
+    if model.rated:
         report.warn_overload()
     return report
 
@@ -125,11 +125,6 @@ def _report(name: str, result: LineResult, model: LineModel, mesh: Mesh) -> Line
     report = object.__new__(LineReport)
     report.__dict__.update(name=name, result=result, model=model, mesh=mesh)
     return report
-
-
-def _rated(model: LineModel) -> bool:
-    """Whether any section of ``model`` declares a ``breaking_load``."""
-    return any(section.breaking_load is not None for section in model.sections)
 
 
 def _arc_to_tdp(positions: np.ndarray, mudline: float) -> float:
@@ -202,22 +197,11 @@ def system_result(system, meshes, pose: np.ndarray, results: list[LineResult], *
     (a0, a1, a2), (f0, f1, f2) = (ends[:n] - pose[:3]).T, forces.T
     moment = np.array([a1.dot(f2) - a2.dot(f1), a2.dot(f0) - a0.dot(f2),
                        a0.dot(f1) - a1.dot(f0)])
-    reports = tuple([line_report(name, line, mesh, result) if rated
+    reports = tuple([line_report(name, line, mesh, result) if line.rated
                      else _report(name, result, line, mesh)
-                     for (name, line, rated), mesh, result
-                     in zip(_line_table(system), meshes, results)])
+                     for name, line, mesh, result
+                     in zip(system.line_names, system.lines, meshes, results)])
     out = object.__new__(SystemResult)
     out.__dict__.update(pose=pose, force=forces.sum(axis=0), moment=moment, lines=reports,
                         euler_order=system.euler_order, time=float(time))
     return out
-
-
-def _line_table(system) -> tuple[tuple[str, LineModel, bool], ...]:
-    """Each line's name, model and whether it is rated (:func:`_rated`), kept on the
-    (immutable) system after the first call."""
-    table = system.__dict__.get("_line_table")
-    if table is None:
-        table = tuple((name, line, _rated(line))
-                      for name, line in zip(system.line_names, system.lines))
-        system.__dict__["_line_table"] = table
-    return table
