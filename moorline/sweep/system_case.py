@@ -26,6 +26,7 @@ from ..errors import ConfigError
 from ..motions import Surge, array_digest
 from ..runs import LoadCase, SolverOptions, _digest, _LineRating
 from ..system.model import MooringSystem
+from ..system.motions import harmonic_along
 from .line_case import failed_row, outcome, work
 
 #: The DOFs of a :class:`PoseHarmonic` and the pose component each moves.
@@ -107,14 +108,8 @@ class PoseHarmonic:
 
     def path(self, neutral):
         """``path(t) -> (pose, rate, acceleration)``, each (6,) SI, about ``neutral``."""
-        e, start = self.direction(), np.array(neutral, dtype=float)
-        along = Surge(self.amplitude, self.period, self.ramp_periods).path(np.zeros(3))
-
-        def at(t: float):
-            x, v, a = along(t)
-            return start + x[0] * e, v[0] * e, a[0] * e
-
-        return at
+        return harmonic_along(self.direction(), self.amplitude, self.period,
+                              self.ramp_periods, neutral=neutral)
 
     def parameters(self) -> dict:
         return {"kind": self.kind, **{f.name: getattr(self, f.name) for f in fields(self)}}

@@ -22,7 +22,14 @@ def harmonic(dof: str, amplitude: float, period: float, ramp_periods: float = 1.
         raise ConfigError("dof", dof, f"must be one of {', '.join(DOFS)}")
     direction = np.zeros(6)
     direction[DOFS.index(dof)] = 1.0
-    start = np.zeros(6) if neutral is None else np.asarray(neutral, dtype=float)
+    return harmonic_along(direction, amplitude, period, ramp_periods, neutral=neutral)
+
+
+def harmonic_along(direction: np.ndarray, amplitude: float, period: float,
+                   ramp_periods: float = 1.0, *, neutral=None):
+    """:func:`harmonic` along any unit pose change ``direction`` (6,) (e.g. a surge turned
+    to a heading)."""
+    start = np.zeros(6) if neutral is None else np.array(neutral, dtype=float)
     along = Surge(amplitude, period, ramp_periods).path(np.zeros(3))   # x(t) along e_x
 
     def at(t: float):
