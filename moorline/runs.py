@@ -46,6 +46,7 @@ from .fmu.line import LINE_CHANNELS
 from .model import LineModel
 from .motions import MOTIONS, Harmonic, MotionTable, Surge
 from .results import LineResult
+from .window import last_window
 
 if TYPE_CHECKING:
     from .dynamics import SolverStats
@@ -116,7 +117,7 @@ class TimeSeries:
         """Statistics over the samples of the last ``period`` [s], both ends included:
         max/min/mean of the tensions and max/min of TDP x, for the channels present [SI]."""
         t = self.column("time")
-        last = t >= t[-1] - period - 1e-9
+        last = last_window(t, period)
         return {name: {stat: float(getattr(np, stat)(self.column(name)[last])) for stat in stats}
                 for name, stats in _STATISTICS.items() if name in self.columns}
 
@@ -447,7 +448,7 @@ class _LineRating:
     def statistics(self, time: np.ndarray, window: float) -> dict:
         """``embedded_length`` max/min/mean [m] and, when a section has a breaking load,
         ``utilisation`` max [-], over the samples of the last ``window`` [s]."""
-        last = time >= time[-1] - window - 1e-9
+        last = last_window(time, window)
         embedded = np.asarray(self.embedded)[last]
         stats = {"embedded_length": {"max": float(embedded.max()), "min": float(embedded.min()),
                                      "mean": float(embedded.mean())}}

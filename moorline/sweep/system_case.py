@@ -27,6 +27,7 @@ from ..motions import Surge, array_digest
 from ..runs import LoadCase, SolverOptions, _digest, _LineRating
 from ..system.model import MooringSystem
 from ..system.motions import harmonic_along
+from ..window import last_window
 from .line_case import failed_row, outcome, work
 
 #: The DOFs of a :class:`PoseHarmonic` and the pose component each moves.
@@ -117,9 +118,9 @@ class PoseHarmonic:
 
 @dataclass(frozen=True, eq=False)
 class PoseTable:
-    """A recorded pose time series, interpolated by a cubic spline as
-    :func:`moorline.system.motions.motion_from_csv` (rate and acceleration its
-    derivatives).
+    """A recorded pose time series, interpolated by
+    :func:`moorline.system.motions.pose_spline` as ``moorline system simulate --motion``
+    does (rate and acceleration the spline's derivatives).
 
     Attributes
     ----------
@@ -151,12 +152,11 @@ class PoseTable:
     @classmethod
     def from_csv(cls, path: str | Path, source: str | None = None) -> "PoseTable":
         """Read a CSV of ``moorline system simulate --motion`` (checked by
-        :func:`~moorline.system.motions.motion_from_csv`: its errors name the file)."""
-        from ..system.motions import motion_from_csv
+        :func:`~moorline.system.motions.read_pose_csv`: its errors name the file)."""
+        from ..system.motions import read_pose_csv
 
-        motion_from_csv(path)
-        table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-        return cls(table[:, 0], table[:, 1:], source=str(path) if source is None else source)
+        times, poses = read_pose_csv(path)
+        return cls(times, poses, source=str(path) if source is None else source)
 
     @property
     def end(self) -> float:
@@ -165,11 +165,9 @@ class PoseTable:
     def path(self, neutral=None):
         """``path(t) -> (pose, rate, acceleration)`` (the table is absolute: ``neutral``
         is not used)."""
-        from scipy.interpolate import CubicSpline
+        from ..system.motions import pose_spline
 
-        spline = CubicSpline(self.times, self.poses, axis=0)
-        d1, d2 = spline.derivative(1), spline.derivative(2)
-        return lambda t: (spline(t), d1(t), d2(t))
+        return pose_spline(self.times, self.poses)
 
     def digest(self) -> str:
         return array_digest(self.times, self.poses)
@@ -279,7 +277,7 @@ class _SystemRating:
     def statistics(self, series, window: float) -> dict:
         """The row's statistics columns (:func:`system_columns`) over the last ``window``."""
         time_ = series.column("time")
-        last = time_ >= time_[-1] - window - 1e-9
+        last = last_window(time_, window)
         stats = series.stats(window)
         row: dict[str, Any] = {}
         for load in ("force", "moment"):

@@ -39,17 +39,14 @@ def harmonic_along(direction: np.ndarray, amplitude: float, period: float,
     return at
 
 
-def motion_from_csv(path: str | Path):
-    """A pose path through the rows of a CSV file with the header ``time,x,y,z,roll,pitch,
-    yaw`` (SI: s, m, rad), interpolated by a cubic spline (rate and acceleration from its
-    derivatives); times from 0, strictly increasing.
+def read_pose_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """The (times [s], poses (k, 6) [m, rad]) of a CSV file with the header ``time,x,y,z,
+    roll,pitch,yaw``: at least two rows, times from 0, strictly increasing.
 
     Raises
     ------
     ConfigError  naming the file and what is wrong.
     """
-    from scipy.interpolate import CubicSpline
-
     name = str(path)
     try:
         with open(path, newline="", encoding="utf-8") as fh:
@@ -69,11 +66,31 @@ def motion_from_csv(path: str | Path):
         raise ConfigError("motion", name, f"times must start at 0 s (first: {table[0, 0]:g})")
     if np.any(np.diff(table[:, 0]) <= 0):
         raise ConfigError("motion", name, "times (first column) must be strictly increasing")
-    spline = CubicSpline(table[:, 0], table[:, 1:], axis=0)
+    return table[:, 0].copy(), table[:, 1:].copy()
+
+
+def pose_spline(times: np.ndarray, poses: np.ndarray):
+    """``path(t) -> (pose, rate, acceleration)`` through the rows ``poses`` (k, 6) at
+    ``times`` [s], a cubic spline (rate and acceleration from its derivatives); the path
+    has ``start`` and ``end`` attributes [s]."""
+    from scipy.interpolate import CubicSpline
+
+    spline = CubicSpline(times, poses, axis=0)
     d1, d2 = spline.derivative(1), spline.derivative(2)
 
     def at(t: float):
         return spline(t), d1(t), d2(t)
 
-    at.start, at.end = float(table[0, 0]), float(table[-1, 0])
+    at.start, at.end = float(times[0]), float(times[-1])
     return at
+
+
+def motion_from_csv(path: str | Path):
+    """A pose path through the rows of a CSV file (:func:`read_pose_csv`), interpolated by
+    :func:`pose_spline`.
+
+    Raises
+    ------
+    ConfigError  naming the file and what is wrong.
+    """
+    return pose_spline(*read_pose_csv(path))

@@ -9,6 +9,7 @@ from typing import Callable
 import numpy as np
 
 from ..errors import ConfigError, ConvergenceError
+from ..window import last_window
 from .results import SystemResult
 from .statics import DOFS
 
@@ -59,7 +60,7 @@ class SystemSeries:
         """Max/min/mean over the last ``window`` seconds [SI]: ``lines`` (each line's
         fairlead and anchor tension, by column name), ``force`` and ``moment`` (per axis)."""
         t = self.column("time")
-        last = t >= t[-1] - window - 1e-9
+        last = last_window(t, window)
 
         def summary(name):
             v = self.column(name)[last]
