@@ -233,12 +233,9 @@ def _derived_numpy(positions: np.ndarray, tension: np.ndarray, node_force: np.nd
             i = k - lo
             ends.append(_mean_tension(nodes[i - 1], nodes[i], nodes[i + 1], seg_tension[i - 1],
                                       seg_tension[i], seg_length[i - 1], seg_length[i]))
-    (x0, y0, z0), (x1, y1, z1) = nodes[j - lo], nodes[j + 1 - lo]
-    (fx0, fy0, fz0), (fx1, fy1, fz1) = ends
-    t = (mudline - z0) / (z1 - z0)                  # as _interpolated and _blend
-    s = 1 - t
-    return (np.array((s * x0 + t * x1, s * y0 + t * y1, s * z0 + t * z1)),
-            np.array((s * fx0 + t * fx1, s * fy0 + t * fy1, s * fz0 + t * fz1)), *embedded)
+    tdp, tdp_force = _interpolated(positions, (np.array(ends[0]), np.array(ends[1])), j,
+                                   mudline)
+    return (tdp, tdp_force, *embedded)
 
 
 def _mean_tension(a, b, c, ta: float, tb: float, la: float, lb: float) -> tuple:
