@@ -26,12 +26,14 @@ from ..errors import ConfigError
 from ..motions import Surge, array_digest
 from ..runs import LoadCase, SolverOptions, _digest, _LineRating
 from ..system.model import MooringSystem
-from ..system.motions import harmonic_along
+from ..system.motions import MOTION_DOFS, harmonic_along
+from ..system.statics import DOFS
 from ..window import last_window
 from .line_case import failed_row, outcome, work
 
 #: The DOFs of a :class:`PoseHarmonic` and the pose component each moves.
-POSE_DOFS = {"surge": 0, "sway": 1, "heave": 2, "roll": 3, "pitch": 4, "yaw": 5}
+#: motion name -> index of the pose component it moves.
+POSE_DOFS = {name: DOFS.index(component) for name, component in MOTION_DOFS.items()}
 #: DOFs a heading turns (in the x-y plane: a translation, or the axis of a rotation).
 _TURNED = {"surge": (0, 1, 0.0), "sway": (0, 1, 90.0), "roll": (3, 4, 0.0),
            "pitch": (3, 4, 90.0)}

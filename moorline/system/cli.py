@@ -12,12 +12,13 @@ import math
 
 import numpy as np
 
+from .motions import MOTION_DOFS
+
 KN = 1e3
 _CONFIG_HELP = ("a bundled system (oc4-semi, oc4-semi-moordyn, xiong2016-3line), a system "
                 ".toml or a MoorDyn deck with a Coupled body")
 #: ``--dof`` names and the pose component each moves.
-DOF_NAMES = {"surge": "x", "sway": "y", "heave": "z", "roll": "roll", "pitch": "pitch",
-             "yaw": "yaw"}
+DOF_NAMES = MOTION_DOFS
 
 
 def _load(args):

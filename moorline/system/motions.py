@@ -14,6 +14,12 @@ from .statics import DOFS
 MOTION_COLUMNS = ("time", *DOFS)
 
 
+#: The motion names of the pose components (``--dof`` and the sweeps' ``pattern.dof``):
+#: name -> the component of :data:`~moorline.system.statics.DOFS` it moves.
+MOTION_DOFS = {"surge": "x", "sway": "y", "heave": "z", "roll": "roll", "pitch": "pitch",
+               "yaw": "yaw"}
+
+
 def harmonic(dof: str, amplitude: float, period: float, ramp_periods: float = 1.0,
              *, neutral=None):
     """``pose(t) = neutral + r(t) a sin(2 pi t / T) e_dof`` with the smooth ramp of
