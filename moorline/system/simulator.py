@@ -20,6 +20,7 @@ import numpy as np
 from ..dynamics import LineSimulator
 from ..dynamics.simulator import SimulatorState, SolverStats
 from ..errors import ConfigError
+from .compiled import compiled_lines
 from .kinematics import body_point_motion_of, check_pose
 from .model import MooringSystem
 from .results import SystemResult, system_result
@@ -95,6 +96,9 @@ class _FairleadPaths:
 #: Zero rate and acceleration (read, never written: the kinematics kernel and the line
 #: simulators only read it, and the state keeps a copy).
 _ZERO6 = np.zeros(6)
+#: The types of a call's time the compiled path takes (others take the lines' own path,
+#: which checks them).
+_TIMES = (float, int, np.float64)
 
 
 class SystemSimulator:
@@ -114,6 +118,7 @@ class SystemSimulator:
         self._motion = body_point_motion_of(system.fairleads, system.euler_order)
         # the compiled kinematics loaded (or compiled) here, not in the first step
         self._motion(system.neutral_pose, _ZERO6, _ZERO6)
+        self._compiled = compiled_lines(self.lines, system.fairleads, system.euler_order)
         self._pose: np.ndarray | None = None
         self._rate = np.zeros(6)
         self._result: SystemResult | None = None
@@ -174,6 +179,12 @@ class SystemSimulator:
         self._require_started()
         pose = check_pose(pose)
         rate = _ZERO6 if rate is None else check_pose(rate, "rate")
+        compiled = self._compiled
+        if compiled is not None and type(time) in _TIMES and math.isfinite(time) \
+                and time > self.lines[0].state.time and compiled.applies():
+            force = compiled.to(float(time), pose, rate, rate is _ZERO6)
+            if force is not None:
+                return self._finish(time, pose, rate, [sim.result for sim in self.lines])
         points, velocities, _ = self._motion(pose, rate, _ZERO6)
         states = tuple(sim.state for sim in self.lines)     # to go back to (_snapshot)
         results = []
@@ -209,6 +220,12 @@ class SystemSimulator:
         start = states[0].time
         if not (math.isfinite(time) and time > start):
             raise ValueError(f"time {time!r} must be finite and later than {start!r}")
+        compiled = self._compiled
+        if compiled is not None and compiled.applies():
+            done = compiled.along(time, path)
+            if done is not None:
+                pose, rate, _ = done[1]
+                return self._finish(time, pose, rate, [sim.result for sim in lines])
         paths = _FairleadPaths(path, self._motion)
         results = []
         try:

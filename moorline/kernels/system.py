@@ -1,0 +1,161 @@
+"""The compiled advance of every line of a mooring system in one call: the fairlead
+motions from the vessel's pose (:func:`moorline.kernels.kinematics.body_point_motion`) or
+from each fairlead's Hermite path, each line's equal steps
+(:func:`moorline.kernels.step.advance_steps`, each line in its own rows of the packed
+arrays) and the vessel's force, the counterpart of
+:meth:`moorline.system.simulator.SystemSimulator.advance_path` and ``advance`` over the
+lines' :class:`~moorline.dynamics.LineSimulator` (the same operations in the same order:
+bit for bit the same states, results and work counts).
+
+It does only what cannot fail: when a line's end point leaves its reach (or is not finite)
+or a step does not converge it stops and says so, having written nothing but its own
+fresh output arrays, and the caller takes the step-by-step path of the line simulators
+(their checks, retries with substeps and errors) from the same start.
+
+Packed arrays (line i of ``n_i`` nodes; ``nodes`` (N + 1,) the cumulative node counts):
+the state rows ``4 nodes[i] - i`` to ``4 nodes[i + 1] - i - 1`` (positions, velocities,
+accelerations, soil forces, as ``advance_steps`` packs one line), the node rows
+``nodes[i]`` to ``nodes[i + 1]``, the segment rows ``nodes[i] - i`` to
+``nodes[i + 1] - i - 1``, the current profile rows ``currents[i]`` to ``currents[i + 1]``; ``scheme`` and ``settings`` (N, 4) each line's
+as ``advance_steps`` takes them.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .jit import kernel
+from .kinematics import body_point_motion
+from .step import CONVERGED, advance_steps, workspace
+
+#: Status of a call: every line stepped to the end; a line's end point out of its reach
+#: (or not finite); a line's step that did not converge (the caller takes over).
+DONE, OUT_OF_REACH, NOT_CONVERGED = 0, 1, 2
+#: Columns of ``reach`` (per line): the padeye, the longest chord [m] and the mudline.
+AX, AY, AZ, REACH, MUDLINE = range(5)
+#: Columns of ``work`` (per line): steps done, iterations and residual of the last step,
+#: evaluations and factorisations of all its steps.
+DONE_STEPS, ITERATIONS, RESIDUAL, EVALUATIONS, FACTORISATIONS = range(5)
+#: A relative margin on the reach, so that this kernel's check never passes a point the
+#: line's own check (:meth:`moorline.model.LineModel.check_fairlead`) would refuse.
+REACH_MARGIN = 1e-12
+
+
+@kernel
+def advance_along_poses(state0, times, poses, points, axes, nodes, currents, seg, node,
+                        par, cz, cvel, scheme, settings, reach, state1, node_force, lines,
+                        work, force):
+    """Every line's equal steps from ``times[0]`` to ``times[1]``, ... ``times[-1]`` [s],
+    its fairlead the body point ``points[i]`` (body frame) of the pose, rate and
+    acceleration ``poses[k]`` (3, 6) at the end of step k (the kinematics' Euler
+    ``axes``).
+
+    On success (:data:`DONE`)
+    ``state1`` holds the lines' states at ``times[-1]``, ``node_force`` (F - M a) and
+    ``lines`` (tension, embedded fraction) those of each line's last step, ``work`` each
+    line's work and ``force`` (3,) the sum of the fairlead forces (line by line, as
+    numpy's sum over the lines). The status (:data:`DONE`, :data:`OUT_OF_REACH`,
+    :data:`NOT_CONVERGED`).
+    """
+    motions = np.empty((times.shape[0] - 1, 3, points.shape[0], 3))
+    for k in range(times.shape[0] - 1):
+        body_point_motion(poses[k, 0], poses[k, 1], poses[k, 2], points, axes, motions[k])
+    return _advance_lines(state0, times, motions, nodes, currents, seg, node, par, cz, cvel,
+                          scheme, settings, reach, state1, node_force, lines, work, force)
+
+
+@kernel
+def advance_to_pose(state0, times, pose, rate, linear, points, axes, nodes, currents, seg,
+                    node, par, cz, cvel, scheme, settings, reach, state1, node_force, lines,
+                    work, force):
+    """:func:`advance_along_poses` with each fairlead moving from its last position and
+    velocity (the state's) to the body point at ``pose`` (6,) with its velocity at the
+    pose's ``rate`` (6,), along the cubic Hermite path of
+    :class:`moorline.dynamics.paths.FairleadPath`; when ``linear``, along the chord
+    (:meth:`FairleadPath.linear`: the rate unused but for the points' velocities
+    reported)."""
+    n_lines = points.shape[0]
+    steps = times.shape[0] - 1
+    end = np.empty((3, n_lines, 3))
+    motions = np.empty((steps, 3, n_lines, 3))
+    body_point_motion(pose, rate, np.zeros(6), points, axes, end)
+    for i in range(n_lines):            # as the line simulator's check of the velocity
+        for p in range(3):
+            if not math.isfinite(end[1, i, p]):
+                return OUT_OF_REACH
+    t0, t1 = times[0], times[steps]
+    h = t1 - t0
+    h2 = math.pow(h, 2.0)
+    for i in range(n_lines):
+        n = nodes[i + 1] - nodes[i]
+        r0 = 4 * nodes[i] - i
+        tip, speed = r0 + n - 1, r0 + 2 * n - 1          # the fairlead's rows
+        for k in range(steps):
+            s = (times[k + 1] - t0) / h
+            s2, s3 = math.pow(s, 2.0), math.pow(s, 3.0)
+            h00, h10 = 2 * s3 - 3 * s2 + 1, s3 - 2 * s2 + s
+            h01, h11 = -2 * s3 + 3 * s2, s3 - s2
+            d00, d10 = 6 * s2 - 6 * s, 3 * s2 - 4 * s + 1
+            d01, d11 = -6 * s2 + 6 * s, 3 * s2 - 2 * s
+            a00, a10, a01, a11 = 12 * s - 6, 6 * s - 4, -12 * s + 6, 6 * s - 2
+            for p in range(3):
+                p0, p1 = state0[tip, p], end[0, i, p]
+                if linear:
+                    v0 = (p1 - p0) / (t1 - t0)
+                    v1 = v0
+                else:
+                    v0, v1 = state0[speed, p], end[1, i, p]
+                m0, m1 = v0 * h, v1 * h
+                motions[k, 0, i, p] = h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1
+                motions[k, 1, i, p] = (d00 * p0 + d10 * m0 + d01 * p1 + d11 * m1) / h
+                motions[k, 2, i, p] = (a00 * p0 + a10 * m0 + a01 * p1 + a11 * m1) / h2
+    return _advance_lines(state0, times, motions, nodes, currents, seg, node, par, cz, cvel,
+                          scheme, settings, reach, state1, node_force, lines, work, force)
+
+
+@kernel
+def _advance_lines(state0, times, motions, nodes, currents, seg, node, par, cz, cvel,
+                   scheme, settings, reach, state1, node_force, lines, work, force):
+    """The lines' steps along ``motions`` (steps, 3, N, 3), for both entries."""
+    n_lines = nodes.shape[0] - 1
+    steps = times.shape[0] - 1
+    last = steps - 1
+    for i in range(n_lines):                      # every end point checked before a step
+        x, y, z = motions[last, 0, i, 0], motions[last, 0, i, 1], motions[last, 0, i, 2]
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+            return OUT_OF_REACH
+        if z <= reach[i, MUDLINE]:
+            return OUT_OF_REACH
+        dx, dy, dz = x - reach[i, AX], y - reach[i, AY], z - reach[i, AZ]
+        chord = math.sqrt(dx * dx + dy * dy + dz * dz)
+        if chord > reach[i, REACH] * (1.0 - REACH_MARGIN) or chord < 1e-6 * (1.0 + 1e-9):
+            return OUT_OF_REACH
+    motion = np.empty((steps, 3, 3))
+    n = nodes[1] - nodes[0]
+    w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags, s33, s3 = workspace(n)
+    for i in range(n_lines):
+        a, b = nodes[i], nodes[i + 1]
+        if b - a != n:                            # a workspace per line length met
+            n = b - a
+            w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags, s33, s3 = workspace(n)
+        for k in range(steps):
+            for p in range(3):
+                for q in range(3):
+                    motion[k, p, q] = motions[k, p, i, q]
+        r0, r1, s0, s1 = 4 * a - i, 4 * b - i - 1, a - i, b - i - 1
+        c0, c1 = currents[i], currents[i + 1]
+        status, done, iterations, residual, evaluations, factorisations = advance_steps(
+            state0[r0:r1], times, motion, scheme[i], settings[i], seg[s0:s1], node[a:b], par[i],
+            cz[c0:c1], cvel[c0:c1], state1[r0:r1], node_force[a:b], lines[0, s0:s1],
+            lines[1, s0:s1], w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags, s33, s3)
+        work[i, DONE_STEPS] = done
+        work[i, ITERATIONS] = iterations
+        work[i, RESIDUAL] = residual
+        work[i, EVALUATIONS] = evaluations
+        work[i, FACTORISATIONS] = factorisations
+        if status != CONVERGED:
+            return NOT_CONVERGED
+        for p in range(3):           # numpy's order: the first line's, then each added
+            force[p] = node_force[b - 1, p] if i == 0 else force[p] + node_force[b - 1, p]
+    return DONE

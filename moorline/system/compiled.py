@@ -1,0 +1,186 @@
+"""One compiled call for every line of a :class:`~moorline.system.simulator.SystemSimulator`
+call (:mod:`moorline.kernels.system`): the fast path of ``advance_path`` and ``advance``.
+
+:class:`CompiledLines` packs the lines' kernel arrays once, steps all lines in one call,
+and hands each :class:`~moorline.dynamics.LineSimulator` its new state, result and work
+counts as its own compiled advance would have (the same values, bit for bit: the same
+kernels in the same order). Where the call cannot finish (a line's end point out of
+reach, a step that does not converge) it changes nothing and says so: the simulator then
+takes the step-by-step path of the line simulators from the same start (their checks,
+retries, errors and the roll-back), as if this path did not exist.
+
+It applies where every line runs the numba backend's equal steps with the simulator's own
+step (:meth:`applies`); the states it makes are views of one packed array per call, fresh
+each call (no later call writes into it), as the line simulators' own.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..dynamics.simulator import LineSimulator
+from ..dynamics.state import SimulatorState
+from ..model import MAX_CHORD_STRAIN
+
+#: The line simulators' own step: a line simulator that steps otherwise (a subclass or a
+#: test replacing it) takes the step-by-step path (as its own compiled advance does).
+_NEWTON_STEP = LineSimulator._newton_step
+
+
+class CompiledLines:
+    """The packed arrays and the compiled advance of the lines ``sims`` (each a numba
+    :class:`LineSimulator`), their body points ``points`` (n, 3) and Euler ``axes``."""
+
+    def __init__(self, sims, points: np.ndarray, axes: np.ndarray):
+        from ..kernels import system as kernels
+        from ..kernels.line import kernel_array
+        self._kernels = kernels
+        self.sims = tuple(sims)
+        counts = [sim.mesh.n_nodes for sim in self.sims]
+        self.nodes = np.concatenate(([0], np.cumsum(counts))).astype(np.int64)
+        # each line's rows: state (r0, r1), nodes (a, b), segments (s0, s1), its nodes m
+        self._rows = [(4 * a - i, 4 * b - i - 1, a, b, a - i, b - i - 1, b - a) for i, (a, b)
+                      in enumerate(zip(self.nodes[:-1].tolist(), self.nodes[1:].tolist()))]
+        lines = [sim.forces.line for sim in self.sims]
+        self.seg = kernel_array(np.concatenate([line.seg for line in lines]))
+        self.node = kernel_array(np.concatenate([line.node for line in lines]))
+        self.par = kernel_array(np.stack([line.par for line in lines]))
+        self.cz = kernel_array(np.concatenate([line.cz for line in lines]))
+        self.cvel = kernel_array(np.concatenate([line.cvel for line in lines]))
+        self.currents = np.concatenate(([0], np.cumsum([len(line.cz) for line in lines]))
+                                       ).astype(np.int64)
+        self.reach = kernel_array([[*sim.model.anchor.tolist(),
+                                    sim.model.length * (1.0 + MAX_CHORD_STRAIN),
+                                    float(sim.model.environment.mudline)]
+                                   for sim in self.sims])
+        self.points = kernel_array(points)
+        self.axes = np.ascontiguousarray(axes, dtype=np.int64)
+        self._schemes = tuple((sim.scheme, sim._settings[0]) for sim in self.sims)
+        packed = [sim._step._pack(scheme, settings)
+                  for sim, (scheme, settings) in zip(self.sims, self._schemes)]
+        self.scheme = kernel_array(np.stack([p[0] for p in packed]))
+        self.settings = kernel_array(np.stack([p[1] for p in packed]))
+        self.n_rows = 4 * int(self.nodes[-1]) - len(self.sims)
+        self.n_segments = int(self.nodes[-1]) - len(self.sims)
+        self._made: tuple = ()                  # the states of the last call and their array
+        self._packed: np.ndarray | None = None
+
+    def applies(self) -> bool:
+        """Whether every line steps as its compiled advance would: numba, equal steps, the
+        simulator's own step, scheme and settings (the lines may be changed after)."""
+        for sim, (scheme, settings) in zip(self.sims, self._schemes):
+            if (sim.adaptive or sim.backend != "numba" or type(sim)._newton_step
+                    is not _NEWTON_STEP or sim.scheme is not scheme
+                    or sim._settings[0] is not settings):
+                return False
+        return True
+
+    def warm(self) -> None:
+        """Load (or compile) both entries for calls from Python: a call of no lines' steps
+        that fails its reach check at once (a non-finite pose), changing nothing."""
+        nan = np.full(6, np.nan)
+        state = np.zeros((self.n_rows, 3))
+        times = np.array([0.0, 1.0])
+        self._advance_along(state, times, np.full((1, 3, 6), np.nan))
+        self._advance_to(state, times, nan, nan, True)
+
+    # ---------------------------------------------------------------- calls
+    def along(self, time, path):
+        """The lines advanced to ``time`` along the pose path ``path`` (as each line's
+        ``advance_path`` along its body point's path); the vessel force (3,) and the
+        path's (pose, rate, acceleration) at ``time``, or None (nothing changed) where
+        the call cannot finish here."""
+        times, span, n = self._times(time)
+        try:
+            poses = np.array([path(t) for t in times[1:]], dtype=float)
+        except (TypeError, ValueError):
+            return None                     # the lines' path says what is wrong
+        if poses.shape != (n, 3, 6):
+            return None
+        out = self._advance_along(self._state0(), np.array(times), poses)
+        force = self._commit(out, time, span, n)
+        return None if force is None else (force, poses[-1])
+
+    def to(self, time: float, pose: np.ndarray, rate: np.ndarray, linear: bool):
+        """The lines advanced to ``time`` with the vessel arriving at ``pose`` (as each
+        line's ``advance`` to its body point, with its velocity at ``rate`` unless
+        ``linear``); the vessel force (3,), or None as :meth:`along`."""
+        times, span, n = self._times(time)
+        out = self._advance_to(self._state0(), np.array(times), pose, rate, linear)
+        return self._commit(out, time, span, n)
+
+    # ---------------------------------------------------------------- internals
+    def _times(self, time):
+        """The ends of the equal steps (as the line simulators' compiled advance)."""
+        start = self.sims[0]._state.time
+        span = time - start
+        n = max(1, math.ceil(span / self.sims[0].dt_max * (1 - 1e-12)))
+        times = [start + span * k / n for k in range(n)]
+        times.append(time)
+        return times, span, n
+
+    def _state0(self) -> np.ndarray:
+        """The lines' states packed (the array of the last call when they are its
+        states)."""
+        states = [sim._state for sim in self.sims]
+        made = self._made
+        if made and all(a is b for a, b in zip(states, made)):
+            return self._packed
+        return np.concatenate([np.concatenate((s.positions, s.velocities, s.accelerations,
+                                               s.soil)) for s in states])
+
+    def _outputs(self):
+        return (np.empty((self.n_rows, 3)), np.empty((int(self.nodes[-1]), 3)),
+                np.empty((2, self.n_segments)), np.empty((len(self.sims), 5)), np.empty(3))
+
+    def _advance_along(self, state0, times, poses):
+        out = self._outputs()
+        status = self._kernels.advance_along_poses(
+            state0, times, poses, self.points, self.axes, self.nodes, self.currents,
+            self.seg, self.node, self.par, self.cz, self.cvel, self.scheme, self.settings,
+            self.reach, *out)
+        return out if status == self._kernels.DONE else None
+
+    def _advance_to(self, state0, times, pose, rate, linear):
+        out = self._outputs()
+        status = self._kernels.advance_to_pose(
+            state0, times, pose, rate, linear, self.points, self.axes, self.nodes,
+            self.currents, self.seg, self.node, self.par, self.cz, self.cvel, self.scheme,
+            self.settings, self.reach, *out)
+        return out if status == self._kernels.DONE else None
+
+    def _commit(self, out, time, span, n):
+        """Hand each line its state, result and work (as
+        ``LineSimulator._compiled_steps`` and ``_follow`` do); the vessel force."""
+        if out is None:
+            return None
+        packed, node_force, lines, work, force = out
+        made = []
+        for sim, (r0, r1, a, b, s0, s1, m), row in zip(self.sims, self._rows, work.tolist()):
+            old = sim._state
+            state = SimulatorState(time, packed[r0:r0 + m], packed[r0 + m:r0 + 2 * m],
+                                   packed[r0 + 2 * m:r0 + 3 * m], packed[r0 + 3 * m:r1],
+                                   old.step, old.error)
+            stats = sim.stats
+            stats.evaluations += int(row[3])
+            stats.factorisations += int(row[4])
+            stats.took(span / n, n)
+            sim._state = state
+            sim._fairlead_velocity = state.velocities[-1].copy()
+            sim._result = sim._result_of(state, lines[0, s0:s1], node_force[a:b],
+                                         lines[1, s0:s1], int(row[1]), row[2], owned=True)
+            made.append(state)
+        self._made, self._packed = tuple(made), packed
+        return force
+
+
+def compiled_lines(sims, points, order: str) -> CompiledLines | None:
+    """The compiled advance of the line simulators ``sims`` (loaded, or compiled, here),
+    or None unless every line runs the numba backend."""
+    if not all(sim.backend == "numba" for sim in sims):
+        return None
+    from .kinematics import _AXES
+    compiled = CompiledLines(sims, points, _AXES[order])
+    compiled.warm()
+    return compiled
