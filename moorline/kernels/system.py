@@ -22,9 +22,11 @@ as ``advance_steps`` takes them.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
+from .cache import SHIPPED
 from .jit import kernel
 from .kinematics import body_point_motion
 from .step import CONVERGED, advance_steps, workspace
@@ -159,3 +161,29 @@ def _advance_lines(state0, times, motions, nodes, currents, seg, node, par, cz, 
         for p in range(3):           # numpy's order: the first line's, then each added
             force[p] = node_force[b - 1, p] if i == 0 else force[p] + node_force[b - 1, p]
     return DONE
+
+
+def warm() -> None:
+    """Load (or compile) both entries for calls from Python (the types of every system's
+    call): one call each on a toy line whose pose is not finite, so that it returns at
+    once, having stepped nothing."""
+    n, nan = 4, np.full(6, np.nan)
+    par = np.zeros((1, 16))
+    state, times = np.zeros((4 * n - 1, 3)), np.array([0.0, 1.0])
+    nodes, currents = np.array([0, n]), np.array([0, 1])
+    lines = (np.zeros((1, 3)), np.array([2, 1, 0]), nodes, currents, np.ones((n - 1, 8)),
+             np.ones((n, 3)), par, np.zeros(1), np.zeros((1, 3)), np.zeros((1, 4)),
+             np.zeros((1, 4)), np.zeros((1, 5)))
+    outputs = (np.empty((4 * n - 1, 3)), np.empty((n, 3)), np.empty((2, n - 1)),
+               np.empty((1, 5)), np.empty(3))
+    advance_along_poses(state, times, np.full((1, 3, 6), np.nan), *lines, *outputs)
+    advance_to_pose(state, times, nan, nan.copy(), True, *lines, *outputs)
+
+
+def usable() -> bool:
+    """Whether a simulator may use these kernels, loading (or compiling) them when it is
+    made: everywhere but in a copy of the package that ships a kernel cache (an FMU's,
+    :mod:`moorline.kernels.cache`) without them, where they would compile at every
+    instantiation (a system's line simulators then step one line at a time, as before)."""
+    shipped = Path(__file__).resolve().parent / SHIPPED
+    return not shipped.is_dir() or any(shipped.glob("system.*.nbi"))

@@ -76,15 +76,6 @@ class CompiledLines:
                 return False
         return True
 
-    def warm(self) -> None:
-        """Load (or compile) both entries for calls from Python: a call of no lines' steps
-        that fails its reach check at once (a non-finite pose), changing nothing."""
-        nan = np.full(6, np.nan)
-        state = np.zeros((self.n_rows, 3))
-        times = np.array([0.0, 1.0])
-        self._advance_along(state, times, np.full((1, 3, 6), np.nan))
-        self._advance_to(state, times, nan, nan, True)
-
     # ---------------------------------------------------------------- calls
     def along(self, time, path):
         """The lines advanced to ``time`` along the pose path ``path`` (as each line's
@@ -176,11 +167,20 @@ class CompiledLines:
 
 
 def compiled_lines(sims, points, order: str) -> CompiledLines | None:
-    """The compiled advance of the line simulators ``sims`` (loaded, or compiled, here),
-    or None unless every line runs the numba backend."""
+    """The compiled advance of the line simulators ``sims`` (loaded, or compiled, here,
+    once per process), or None unless every line runs the numba backend and the kernels
+    are usable here (:func:`moorline.kernels.system.usable`)."""
     if not all(sim.backend == "numba" for sim in sims):
         return None
+    from ..kernels import system as kernels
+    if not _WARM:
+        if not kernels.usable():
+            return None
+        kernels.warm()
+        _WARM.append(True)
     from .kinematics import _AXES
-    compiled = CompiledLines(sims, points, _AXES[order])
-    compiled.warm()
-    return compiled
+    return CompiledLines(sims, points, _AXES[order])
+
+
+#: Non-empty once this process has loaded (or compiled) the kernels.
+_WARM: list[bool] = []
