@@ -7,9 +7,10 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from .errors import equal_values
 
 
-@dataclass
+@dataclass(frozen=True, eq=False)
 class LineResult:
     """A solved line state.
 
@@ -33,6 +34,8 @@ class LineResult:
     A result made by :func:`line_result` computes the TDP and the embedded lengths when one
     of them is first read (from its own copies of the solution): a time loop that reads only
     the end forces does not pay for them. It pickles, compares and copies as any other.
+    It is a frozen value: its fields cannot be rebound (``dataclasses.replace`` makes a
+    changed copy).
     """
 
     positions: np.ndarray
@@ -59,6 +62,15 @@ class LineResult:
 
     def __getstate__(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    def __eq__(self, other: object) -> bool:
+        """Field by field, arrays element by element (NaN equal to NaN)."""
+        if type(other) is not type(self):
+            return NotImplemented
+        return all(equal_values(getattr(self, f.name), getattr(other, f.name))
+                   for f in fields(self))
+
+    __hash__ = None                     # a value holding arrays: equal, not hashable
 
     @property
     def fairlead_tension(self) -> float:
@@ -165,10 +177,11 @@ def line_result(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarr
                            segment_tension=tension.copy(), fairlead_force=node_force[-1].copy(),
                            anchor_force=node_force[0].copy(), **extra)
     if owned:
-        result._pending = (positions, tension, node_force, fraction, unstretched, mudline)
+        pending = (positions, tension, node_force, fraction, unstretched, mudline)
     else:
-        result._pending = (positions.copy(), tension.copy(), node_force.copy(),
-                           fraction.copy(), unstretched.copy(), mudline)
+        pending = (positions.copy(), tension.copy(), node_force.copy(), fraction.copy(),
+                   unstretched.copy(), mudline)
+    result.__dict__["_pending"] = pending
     return result
 
 

@@ -103,3 +103,18 @@ def test_every_crossing_place_equals_the_numpy_expressions_bit_for_bit(case, mon
         places.add(-1 if len(hits) == 0 else int(hits[-1]))
         assert_bitwise(args)
     assert {-1, 0, n - 2} <= places and len(places) > 20
+
+
+def test_a_result_is_a_frozen_value_that_pickles_with_its_pending_fields():
+    """A result's fields cannot be rebound; a pickled result whose derived fields were never
+    read unpickles with them computed, equal to the original's."""
+    import dataclasses
+    import pickle
+
+    y = np.column_stack([np.arange(4.0), np.zeros(4), [-101.0, -100.5, -99.0, -90.0]])
+    res = results.line_result(y, np.ones(3), np.zeros((4, 3)), np.zeros(3), np.ones(3), -100.0)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        res.time = 1.0
+    back = pickle.loads(pickle.dumps(res))
+    assert back == res and back.tdp_position[0] == pytest.approx(4 / 3)
+    assert dataclasses.replace(res, time=2.0).time == 2.0 and res.time == 0.0
