@@ -34,11 +34,11 @@ changed that.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..errors import ConfigError
+from ..errors import ConfigError, ConvergenceError
 from ..mesh import Mesh
 from ..newton import force_scale
 from .schemes import Scheme
@@ -112,3 +112,103 @@ class StepControl:
     def retry_step(self, dt: float, error: float) -> float:
         """The step [s] to retry a rejected one of ``dt`` with scaled error ``error`` > 1."""
         return dt * max(self.shrink, self.safety * error ** (-1.0 / 3.0))
+
+
+def controlled_steps(sim, state, time: float, path, hermite=None):
+    """The steps of ``sim`` (a :class:`~moorline.dynamics.simulator.LineSimulator`) from
+    ``state`` to ``time`` chosen by its error control: each tried at the proposed length
+    (the remaining span cut in equal pieces no longer than it), accepted when its scaled
+    error is at most 1 (or it is ``dt_min`` long), else tried again shorter. The proposal
+    and the last error carry over in the state.
+
+    With ``hermite`` (the call's :class:`~moorline.dynamics.paths.FairleadPath`, on the
+    numba backend) the loop runs compiled (:func:`moorline.kernels.adaptive.controlled_steps`,
+    bit for bit this one) up to the end or to a step whose Newton iteration fails; that
+    step is retried here with substeps and the compiled loop goes on after it.
+
+    Returns the final state, (tension, node force, embedded fraction, iterations,
+    residual) of the last step, and whether those arrays are fresh (written by nobody
+    later).
+    """
+    control, stats = sim.control, sim.stats
+    proposal = state.step if state.step > 0.0 else sim.dt_max
+    run = _CompiledLoop(sim, hermite) if hermite is not None else None
+    while True:
+        failed = None
+        if run is not None:
+            state, proposal, last, failed = run(state, time, proposal)
+            if failed is None:
+                return state, last, True
+        proposal = min(proposal, sim.dt_max)
+        remaining = time - state.time
+        pieces = max(1, math.ceil(remaining / proposal * (1 - 1e-12)))
+        t_next = time if pieces == 1 else state.time + remaining / pieces
+        dt = t_next - state.time
+        if failed is not None:
+            failed = ConvergenceError(f"Newton did not converge at t = {t_next:.6g} s",
+                                      iterations=failed[0], residual=failed[1], time=t_next)
+        trial, outcome, substeps = sim._step_with_retries(state, t_next, path, failed)
+        error = control.error(sim.scheme, sim.mesh, state, trial, outcome.tension)
+        if error > 1.0 and dt > control.dt_min * (1 + 1e-9):
+            stats.rejected_steps += 1
+            proposal = max(control.retry_step(dt, error), control.dt_min)
+            continue
+        stats.took(dt / substeps, substeps)
+        following = control.next_step(dt, error, state.error)
+        if pieces == 1 and dt < proposal:      # cut short by the end of the call
+            following = max(following, proposal) if following >= dt else following
+        state = replace(trial, step=max(min(following, sim.dt_max), control.dt_min),
+                        error=max(error, 1e-4))
+        if pieces == 1:
+            return state, (outcome.tension, outcome.node_force, outcome.embedded_fraction,
+                           outcome.iterations, outcome.residual), False
+        proposal = state.step
+
+
+class _CompiledLoop:
+    """One ``advance``'s calls of :func:`moorline.kernels.adaptive.controlled_steps`
+    (packed once per advance: the path, the control, the axial stiffnesses)."""
+
+    def __init__(self, sim, hermite):
+        from ..kernels import adaptive
+        self.sim = sim
+        self.stepper = sim._step
+        packed = getattr(sim, "_adaptive_packed", None)
+        if packed is None or packed[0] is not sim.control:
+            packed = (sim.control, adaptive.pack_control(sim.control, sim.scheme, sim.dt_max,
+                                            sim.mesh.heaviest_segment_weight),
+                      np.ascontiguousarray(sim.mesh.axial_stiffness / sim.mesh.length),
+                      np.empty(sim.mesh.n_segments), np.empty((3, 3)))
+            sim._adaptive_packed = packed
+        _, self.control, self.axial, self.squares, self.motion = packed
+        self.path = adaptive.pack_path(hermite)
+        self.kernel = adaptive.controlled_steps
+
+    def __call__(self, state, time: float, proposal: float):
+        """Compiled steps from ``state``: (the state reached, the proposal there, the last
+        step's (tension, node force, fraction, iterations, residual) when ``time`` is
+        reached, else None, and (iterations, residual) of the step that failed, else
+        None)."""
+        sim, stepper = self.sim, self.stepper
+        n = stepper.nodes
+        coefficients, settings = stepper._pack(sim.scheme, sim._settings[0])
+        line = stepper.line
+        bufs = np.empty((2, 4 * n - 1, 3))
+        node_force, lines = np.empty((n, 3)), np.empty((2, n - 1))
+        (status, index, t, step, error, proposal, accepted, rejected, smallest, evaluations,
+         factorisations, iterations, residual) = self.kernel(
+            stepper.packed_state(state), state.time, time, state.step, state.error, proposal,
+            self.path, self.control, self.axial, coefficients, settings, line.seg, line.node,
+            line.par, line.cz, line.cvel, bufs, node_force, lines[0], lines[1], self.squares,
+            self.motion, *stepper._workspace)
+        stats = sim.stats
+        stats.evaluations += evaluations
+        stats.factorisations += factorisations
+        stats.rejected_steps += rejected
+        if accepted:
+            stats.took(smallest, accepted)
+        if accepted:
+            state = stepper.unpacked(t, bufs[index], step, error)
+        if status == 0:
+            return state, proposal, (lines[0], node_force, lines[1], iterations, residual), None
+        return state, proposal, None, (iterations, residual)

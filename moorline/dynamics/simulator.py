@@ -23,7 +23,8 @@ from ..model import LineModel
 from ..newton import MAX_STEP, TOLERANCE
 from ..results import LineResult, line_result
 from ..statics import solve_static
-from .control import DEFAULT_ATOL, DEFAULT_DT_MIN, DEFAULT_RTOL, StepControl
+from .control import (DEFAULT_ATOL, DEFAULT_DT_MIN, DEFAULT_RTOL, StepControl,
+                      controlled_steps)
 from .paths import FairleadPath
 from .schemes import Scheme, make_scheme
 from .state import SimulatorState
@@ -254,9 +255,10 @@ class LineSimulator:
         at = functools.partial(_memo, path, time, end)     # the end point evaluated once
         owned = False
         if self.adaptive:
-            state, outcome = self._controlled_steps(state, time, at)
-            last = (outcome.tension, outcome.node_force, outcome.embedded_fraction,
-                    outcome.iterations, outcome.residual)
+            compiled = (self.backend == "numba" and type(self)._newton_step is _NEWTON_STEP
+                        and type(path) is FairleadPath)
+            state, last, owned = controlled_steps(self, state, time, at,
+                                                  path if compiled else None)
         elif self.backend == "numba" and type(self)._newton_step is _NEWTON_STEP:
             state, last = self._compiled_steps(state, time, at, end)
             owned = True
@@ -277,35 +279,6 @@ class LineSimulator:
     def _require_started(self) -> None:
         if self._state is None:
             raise RuntimeError("call initialise() first")
-
-    def _controlled_steps(self, state: SimulatorState, time: float, path):
-        """Steps to ``time`` chosen by the error control: each tried at the proposed length
-        (the remaining span cut in equal pieces no longer than it), accepted when its
-        scaled error is at most 1 (or it is ``dt_min`` long), else tried again shorter.
-        The proposal and the last error carry over in the state."""
-        control = self.control
-        proposal = state.step if state.step > 0.0 else self.dt_max
-        while True:
-            proposal = min(proposal, self.dt_max)
-            remaining = time - state.time
-            pieces = max(1, math.ceil(remaining / proposal * (1 - 1e-12)))
-            t_next = time if pieces == 1 else state.time + remaining / pieces
-            dt = t_next - state.time
-            trial, outcome, substeps = self._step_with_retries(state, t_next, path)
-            error = control.error(self.scheme, self.mesh, state, trial, outcome.tension)
-            if error > 1.0 and dt > control.dt_min * (1 + 1e-9):
-                self.stats.rejected_steps += 1
-                proposal = max(control.retry_step(dt, error), control.dt_min)
-                continue
-            self.stats.took(dt / substeps, substeps)
-            following = control.next_step(dt, error, state.error)
-            if pieces == 1 and dt < proposal:      # cut short by the end of the call
-                following = max(following, proposal) if following >= dt else following
-            state = replace(trial, step=max(min(following, self.dt_max), control.dt_min),
-                            error=max(error, 1e-4))
-            if pieces == 1:
-                return state, outcome
-            proposal = state.step
 
     def _compiled_steps(self, state: SimulatorState, time: float, path, end):
         """The equal steps of :meth:`advance_path` in one compiled call
