@@ -13,7 +13,7 @@ from moorline.dynamics.schemes import make_scheme
 from moorline.dynamics.state import SimulatorState
 from moorline.io.moordyn import read_moordyn
 from moorline.mesh import discretise
-from moorline.motions import Surge
+from moorline.motions import Harmonic, MotionTable, Surge
 
 adaptive = pytest.importorskip("moorline.kernels.adaptive")
 DATA = Path(__file__).parent / "data"
@@ -39,6 +39,26 @@ def test_hermite_is_the_fairlead_paths_bit_for_bit():
         for t in (t0 + float(rng.uniform(0, t1 - t0)), t1):
             adaptive.hermite(packed, t, motion)
             assert np.array_equal(motion, np.array(path(t)))
+
+
+@pytest.mark.parametrize("motion", [
+    Surge(6.0, 10.0), Surge(3.0, 7.0, ramp_periods=0.0, direction=(1.0, -2.0, 0.5)),
+    Harmonic(9.0, amplitude=(2.0, -1.0, 0.7), phase=(0.3, 0.0, -2.0), ramp_periods=1.5)])
+def test_motion_paths_are_the_motions_bit_for_bit(motion):
+    """The compiled Surge and Harmonic paths are theirs (ramp included), bit for bit."""
+    path = motion.path((-280.0, 3.0, -10.0))
+    packed = adaptive.pack_path(path)
+    out = np.empty((3, 3))
+    for t in np.concatenate([np.random.default_rng(7).uniform(-1.0, 30.0, 300), [0.0]]):
+        adaptive.fairlead_motion(packed, float(t), out)
+        assert np.array_equal(out, np.array(path(float(t))))
+
+
+def test_other_paths_run_the_python_controller():
+    """A path the kernel does not know (a MotionTable's, any callable) packs to None."""
+    table = MotionTable(np.array([0.0, 1.0, 2.0]), np.zeros((3, 3)), relative=True)
+    assert adaptive.pack_path(table.path((0.0, 0.0, 0.0))) is None
+    assert adaptive.pack_path(lambda t: None) is None
 
 
 @pytest.mark.parametrize("n", [1, 3, 7, 8, 9, 127, 128, 129, 300, 1000, 2280])
@@ -145,3 +165,20 @@ def test_compiled_loop_restores_and_replays_bit_for_bit():
         position, velocity, _ = path(k * 0.05)
         replay.append(_row(sim, sim.advance(k * 0.05, position, velocity=velocity)))
     assert np.array_equal(np.array(replay), full[100:])
+
+
+@pytest.mark.slow
+def test_compiled_loop_along_a_surge_is_the_python_controllers():
+    """advance_path along the exact Surge (load cases' default path): bit for bit."""
+    model = read_moordyn(DATA / "xiong2016-D-zeta05.dat")
+    motion = Surge(6.0, 10.0)
+    runs = []
+    for cls in (LineSimulator, _PythonControl):
+        sim = cls(model, adaptive=True, rtol=1e-1, backend="numba")
+        path = motion.path(model.fairlead)
+        sim.initialise(path(0.0)[0])
+        runs.append((np.array([_row(sim, sim.advance_path(0.05 * k, path))
+                               for k in range(1, 401)]), sim.stats))
+    (ours, stats), (reference, ref_stats) = runs
+    assert stats == ref_stats and stats.rejected_steps > 0
+    assert np.array_equal(ours, reference)

@@ -114,17 +114,19 @@ class StepControl:
         return dt * max(self.shrink, self.safety * error ** (-1.0 / 3.0))
 
 
-def controlled_steps(sim, state, time: float, path, hermite=None):
+def controlled_steps(sim, state, time: float, path, compiled=None):
     """The steps of ``sim`` (a :class:`~moorline.dynamics.simulator.LineSimulator`) from
     ``state`` to ``time`` chosen by its error control: each tried at the proposed length
     (the remaining span cut in equal pieces no longer than it), accepted when its scaled
     error is at most 1 (or it is ``dt_min`` long), else tried again shorter. The proposal
     and the last error carry over in the state.
 
-    With ``hermite`` (the call's :class:`~moorline.dynamics.paths.FairleadPath`, on the
-    numba backend) the loop runs compiled (:func:`moorline.kernels.adaptive.controlled_steps`,
-    bit for bit this one) up to the end or to a step whose Newton iteration fails; that
-    step is retried here with substeps and the compiled loop goes on after it.
+    With ``compiled`` (the call's path, where the compiled steps serve it: the numba
+    backend, no step overridden) and that path one the kernel follows
+    (:func:`moorline.kernels.adaptive.pack_path`: a FairleadPath, a Surge or a Harmonic),
+    the loop runs compiled (:func:`moorline.kernels.adaptive.controlled_steps`, bit for
+    bit this one) up to the end or to a step whose Newton iteration fails; that step is
+    retried here with substeps and the compiled loop goes on after it.
 
     Returns the final state, (tension, node force, embedded fraction, iterations,
     residual) of the last step, and whether those arrays are fresh (written by nobody
@@ -132,7 +134,7 @@ def controlled_steps(sim, state, time: float, path, hermite=None):
     """
     control, stats = sim.control, sim.stats
     proposal = state.step if state.step > 0.0 else sim.dt_max
-    run = _CompiledLoop(sim, hermite) if hermite is not None else None
+    run = _CompiledLoop.of(sim, compiled) if compiled is not None else None
     while True:
         failed = None
         if run is not None:
@@ -169,7 +171,14 @@ class _CompiledLoop:
     """One ``advance``'s calls of :func:`moorline.kernels.adaptive.controlled_steps`
     (packed once per advance: the path, the control, the axial stiffnesses)."""
 
-    def __init__(self, sim, hermite):
+    @classmethod
+    def of(cls, sim, path) -> "_CompiledLoop | None":
+        """The loop along ``path``, None if the kernel does not follow it."""
+        from ..kernels import adaptive
+        packed = adaptive.pack_path(path)
+        return None if packed is None else cls(sim, packed)
+
+    def __init__(self, sim, path: np.ndarray):
         from ..kernels import adaptive
         self.sim = sim
         self.stepper = sim._step
@@ -181,7 +190,7 @@ class _CompiledLoop:
                       np.empty(sim.mesh.n_segments), np.empty((3, 3)))
             sim._adaptive_packed = packed
         _, self.control, self.axial, self.squares, self.motion = packed
-        self.path = adaptive.pack_path(hermite)
+        self.path = path
         self.kernel = adaptive.controlled_steps
 
     def __call__(self, state, time: float, proposal: float):

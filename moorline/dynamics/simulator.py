@@ -255,8 +255,7 @@ class LineSimulator:
         at = functools.partial(_memo, path, time, end)     # the end point evaluated once
         owned = False
         if self.adaptive:
-            compiled = (self.backend == "numba" and type(self)._newton_step is _NEWTON_STEP
-                        and type(path) is FairleadPath)
+            compiled = self.backend == "numba" and type(self)._newton_step is _NEWTON_STEP
             state, last, owned = controlled_steps(self, state, time, at,
                                                   path if compiled else None)
         elif self.backend == "numba" and type(self)._newton_step is _NEWTON_STEP:

@@ -1,15 +1,17 @@
 """The compiled error-controlled step loop: the controller of
 :mod:`moorline.dynamics.control` (the step's error estimate, accept or reject, the next
 step within [dt_min, dt_max], the saved proposal and error) in one compiled call per
-``advance`` along a :class:`~moorline.dynamics.paths.FairleadPath`, each step solved by
+``advance`` along a :class:`~moorline.dynamics.paths.FairleadPath` (``advance``) or a
+:class:`~moorline.motions.Surge` or :class:`~moorline.motions.Harmonic` path
+(``advance_path``), each step solved by
 :func:`moorline.kernels.step.step_into` in the stepper's workspace.
 
 Bit for bit the Python controller's (``tests/test_adaptive_kernel.py``): the same IEEE
 operations in the same order, which means
 
-- the Hermite path of :class:`FairleadPath` with ``pow`` for its powers as Python's
-  ``s**3`` (glibc's ``pow(s, 2.0)`` is not always ``s * s``; the exponents come in the
-  packed path, so that LLVM cannot turn them into products);
+- the paths with ``pow`` for their powers as Python's ``s**3`` (glibc's ``pow(s, 2.0)``
+  is not always ``s * s``; the exponents come in the packed path, so that LLVM cannot
+  turn them into products), and libm's ``sin`` and ``cos``, as Python's ``math``;
 - numpy's ``einsum('ij,ij->i')`` over rows of 3 as x and z first, then y
   (:mod:`moorline.kernels.derived`);
 - ``np.mean`` as numpy's pairwise sum (blocks of 8 partial sums up to 128 entries, halves
@@ -33,9 +35,13 @@ from .step import CONVERGED, step_into
 (RTOL, ATOL, DT_MIN, SAFETY, GROW, SHRINK, K_I, K_P, DT_MAX, E_BETA, HEAVIEST,
  RETRY_EXP) = range(12)
 N_CONTROL = 12
-# entries of the packed ``path``: t0, t1, the exponents 2 and 3, then p0, p1, v0, v1
-T0, T1, TWO, THREE, P0, P1, V0, V1 = 0, 1, 2, 3, 4, 7, 10, 13
-N_PATH = 16
+# entries of the packed ``path``: its kind, the exponents 2 and 3 (as data, so that LLVM
+# cannot turn the powers into products), then by kind
+KIND, TWO, THREE = 0, 1, 2
+HERMITE, SURGE, HARMONIC = 0.0, 1.0, 2.0
+T0, T1, P0, P1, V0, V1 = 3, 4, 5, 8, 11, 14          # FairleadPath
+SPAN, OMEGA, ORIGIN, AMPLITUDE, UNIT, PHASE = 3, 4, 5, 8, 9, 12   # Surge, Harmonic
+N_PATH = 17
 
 
 def pack_control(control, scheme, dt_max: float, heaviest: float) -> np.ndarray:
@@ -50,13 +56,73 @@ def pack_control(control, scheme, dt_max: float, heaviest: float) -> np.ndarray:
     return out
 
 
-def pack_path(path) -> np.ndarray:
-    """The packed ``path`` of a :class:`~moorline.dynamics.paths.FairleadPath`."""
-    out = np.empty(N_PATH)
-    out[T0], out[T1], out[TWO], out[THREE] = path.t0, path.t1, 2.0, 3.0
-    for start, rows in zip((P0, P1, V0, V1), path._rows):
-        out[start:start + 3] = rows
+def pack_path(path) -> np.ndarray | None:
+    """The packed ``path`` of a :class:`~moorline.dynamics.paths.FairleadPath` or of a
+    :class:`~moorline.motions.MotionPath` of a :class:`~moorline.motions.Surge` or
+    :class:`~moorline.motions.Harmonic` (None for any other path: it runs the Python
+    controller)."""
+    from ..dynamics.paths import FairleadPath
+    from ..motions import Harmonic, MotionPath, Surge
+    out = np.zeros(N_PATH)
+    out[TWO], out[THREE] = 2.0, 3.0
+    if type(path) is FairleadPath:
+        out[KIND], out[T0], out[T1] = HERMITE, path.t0, path.t1
+        for start, rows in zip((P0, P1, V0, V1), path._rows):
+            out[start:start + 3] = rows
+        return out
+    if type(path) is not MotionPath or type(path.motion) not in (Surge, Harmonic):
+        return None
+    motion = path.motion
+    out[SPAN] = motion.ramp_periods * motion.period
+    out[OMEGA] = 2 * np.pi / motion.period
+    out[ORIGIN:ORIGIN + 3] = path._origin
+    if type(motion) is Surge:
+        out[KIND], out[AMPLITUDE] = SURGE, motion.amplitude
+        out[UNIT:UNIT + 3] = motion._unit
+    else:
+        out[KIND] = HARMONIC
+        out[UNIT:UNIT + 3] = motion.amplitude
+        out[PHASE:PHASE + 3] = motion.phase
     return out
+
+
+@kernel
+def fairlead_motion(path, t, motion):
+    """The packed ``path`` at ``t`` [s] into ``motion`` (3, 3): position, velocity and
+    acceleration, as the path's own ``__call__``."""
+    if path[KIND] == HERMITE:
+        hermite(path, t, motion)
+        return
+    # moorline.motions.smooth_ramp
+    span, two, three = path[SPAN], path[TWO], path[THREE]
+    if span <= 0 or t >= span:
+        r, dr, ddr = 1.0, 0.0, 0.0
+    else:
+        s = _pymax(t, 0.0) / span
+        r, dr, ddr = 3 * s ** two - 2 * s ** three, 6 * s * (1 - s) / span, \
+            (6 - 12 * s) / span ** two
+    omega = path[OMEGA]
+    if path[KIND] == SURGE:
+        x, v, a = _sine(path[AMPLITUDE], omega, 0.0, t, r, dr, ddr)
+        for p in range(3):
+            e = path[UNIT + p]
+            motion[0, p] = path[ORIGIN + p] + x * e
+            motion[1, p] = v * e
+            motion[2, p] = a * e
+        return
+    for p in range(3):
+        x, v, a = _sine(path[UNIT + p], omega, path[PHASE + p], t, r, dr, ddr)
+        motion[0, p] = path[ORIGIN + p] + x
+        motion[1, p] = v
+        motion[2, p] = a
+
+
+@kernel
+def _sine(amplitude, omega, phase, t, r, dr, ddr):
+    """:func:`moorline.motions._sine`."""
+    sn, cs = math.sin(omega * t + phase), math.cos(omega * t + phase)
+    return (amplitude * r * sn, amplitude * (dr * sn + r * omega * cs),
+            amplitude * (ddr * sn + 2 * dr * omega * cs - r * omega * omega * sn))
 
 
 @kernel
@@ -207,7 +273,7 @@ def controlled_steps(state0, t_start, time, step0, error0, proposal, path, contr
                      w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags, s33, s3):
     """Error-controlled steps from ``state0`` (packed as in
     :func:`moorline.kernels.step.advance_steps`) at ``t_start`` to ``time`` [s], the
-    fairlead on the packed Hermite ``path``: the loop of
+    fairlead on the packed ``path`` (:func:`pack_path`): the loop of
     :func:`moorline.dynamics.control.controlled_steps`, starting with the step
     ``proposal`` [s], ``step0`` and ``error0`` the state's saved proposal and error.
 
@@ -237,7 +303,7 @@ def controlled_steps(state0, t_start, time, step0, error0, proposal, path, contr
         pieces = max(1, math.ceil(remaining / proposal * (1 - 1e-12)))
         t_next = time if pieces == 1 else t + remaining / pieces
         dt = t_next - t
-        hermite(path, t_next, motion)
+        fairlead_motion(path, t_next, motion)
         x, y = bufs[cur], bufs[1 - cur]
         status, iterations, residual, ev, fa = step_into(
             x[:n], x[n:2 * n], x[2 * n:3 * n], x[3 * n:], dt, motion, scheme, settings,

@@ -76,7 +76,7 @@ def warm() -> float:
                         -1.0 / 3.0])
     path = np.zeros(adaptive.N_PATH)           # the fairlead held at (3, 0, 0) for 1 ms
     path[[adaptive.T1, adaptive.TWO, adaptive.THREE, adaptive.P0, adaptive.P1]] = \
-        1e-3, 2.0, 3.0, 3.0, 3.0
+        1e-3, 2.0, 3.0, 3.0, 3.0              # a Hermite path: the kernel types alike
     adaptive.controlled_steps(state, 0.0, 1e-3, 0.0, 1.0, 1e-3, path,
                               control, np.ones(3), np.array([0.0, 0.0, 0.25, 0.5]),
                               np.array([1e-6, 0.0, 1.0, -1.0]), seg, node, par, cz, cvel,
