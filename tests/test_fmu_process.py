@@ -89,7 +89,7 @@ def test_fmus_of_other_configs_and_of_a_modified_copy_each_run_their_own(fmu_pat
     shutil.copytree(ROOT / "moorline", copy, ignore=shutil.ignore_patterns("__pycache__"))
     line_module = copy / "fmu" / "line.py"
     source = line_module.read_text()
-    original = 'read=_attr("fairlead_tension")'
+    original = 'read=attrgetter("fairlead_tension")'
     assert original in source
     line_module.write_text(source.replace(original,
                                           'read=lambda r: 2.0 * r.fairlead_tension'))

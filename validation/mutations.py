@@ -174,8 +174,10 @@ MUTATIONS = (
     Mutation("fmu-input-one-step-late", "standard FMU timing aims each step at the inputs' "
              "value at its start instead of its end (the line one step behind the master)",
              (Edit("moorline/fmu/timing.py",
-                   "                                               [e[1] for e in entries], t1)\n",
-                   "                                               [e[1] for e in entries], t0)\n"),),
+                   "            target, end_velocity = _lagrange_floats(*_times_and_points("
+                   "entries), t1)\n",
+                   "            target, end_velocity = _lagrange_floats(*_times_and_points("
+                   "entries), t0)\n"),),
              "FMU timing against the exact motion"),
 )
 

@@ -39,6 +39,7 @@ from __future__ import annotations
 import json
 import math
 import struct
+from math import isfinite
 from pathlib import Path
 from typing import Protocol
 from xml.etree.ElementTree import Element, SubElement
@@ -77,7 +78,8 @@ class Engine(Protocol):
     ``default_inputs(model) -> ndarray``: the position inputs at rest;
     ``Engine(params, model)``; then ``initialise(positions, time) -> result``,
     ``check_inputs(positions)`` (raises when the model cannot be driven there),
-    ``advance(time, positions, velocities) -> result`` (C1 path from the present state),
+    ``advance(time, positions, velocities) -> result`` (C1 path from the present state;
+    the end point's positions and velocities as lists of floats),
     ``time``, ``retime(time)``, ``get_state()`` (a copy), ``set_state(state)``,
     optionally ``checkpoint()`` (the present state, cheaply, before a step) and
     ``restore(checkpoint)`` (after a failed step; without them get_state/set_state are used),
@@ -156,8 +158,7 @@ class ChannelSlave(Fmi2Slave):
         self._all_inputs_set = False
         self._velocities_set = False
         self._last_message = ""
-        self._engine = None
-        self._engine_key = None
+        self._use_engine(None, None)
         self._history = InputHistory(STANDARD)
         self._start_time = 0.0
         self._stale = True                 # initialisation to (re)do before the first step
@@ -189,8 +190,12 @@ class ChannelSlave(Fmi2Slave):
         self._n_outputs = len(outputs)
         self._eager = table.eager_indices
         self._eager_vrs = tuple(len(inputs) + k for k in self._eager)
+        self._eager_slice = _slice_of(self._eager_vrs)
+        self._read_eager = table.reader(self._eager)     # made once, called per step
         self._lazy = table.lazy_indices
         self._lazy_vrs = tuple(len(inputs) + k for k in self._lazy)
+        self._lazy_slice = _slice_of(self._lazy_vrs)
+        self._read_lazy_values = table.reader(self._lazy)
         self._lazy_set = frozenset(self._lazy_vrs)
         self._due = None        # the last step's result while its lazy outputs are unread
         self._input_vrs = frozenset(range(len(inputs)))
@@ -239,14 +244,20 @@ class ChannelSlave(Fmi2Slave):
         if result is None:
             return
         try:
-            values = self._channels.output_list(result, self._lazy)
+            values = self._read_lazy_values(result)
         except Exception as exc:  # noqa: BLE001 - nothing may escape into the C layer
             values = [math.nan] * len(self._lazy)
             self._report(f"outputs {[self.vars[vr].name for vr in self._lazy_vrs]} could "
                          f"not be read: {exc}", Fmi2Status.warning)
-        own = self._values
-        for vr, value in zip(self._lazy_vrs, values):
-            own[vr] = value
+        else:
+            # the step was accepted on its finite eager outputs; a non-finite lazy one is
+            # served as it is, with a warning naming it
+            if not all(map(math.isfinite, values)):
+                bad = {self.vars[vr].name: value for vr, value in zip(self._lazy_vrs, values)
+                       if not math.isfinite(value)}
+                self._report(f"outputs of the last step are not finite: {bad}",
+                             Fmi2Status.warning)
+        _put(self._values, self._lazy_vrs, self._lazy_slice, values)
 
     def _register(self) -> None:
         values = self._values
@@ -327,8 +338,7 @@ class ChannelSlave(Fmi2Slave):
                 self._initialised_outputs()
             if self._due is not None and not self._lazy_set.isdisjoint(vrs):
                 self._read_lazy()
-            values = self._values
-            return [values[vr] for vr in vrs]
+            return list(map(self._values.__getitem__, vrs))
         return self._guarded_get(super().get_real, vrs, math.nan)
 
     def get_string(self, vrs):
@@ -417,7 +427,7 @@ class ChannelSlave(Fmi2Slave):
                 engine.set_state(engine_state)
             for name, value in params.items():
                 setattr(self, name, value)
-            self._engine, self._engine_key = engine, key
+            self._use_engine(engine, key)
             self._inputs, self._outputs, self._velocities = inputs, outputs, velocities
             self._inputs_set = [bool(v) for v in header["inputs_set"]][:n]
             self._all_inputs_set = all(self._inputs_set)
@@ -559,7 +569,7 @@ class ChannelSlave(Fmi2Slave):
         except (ValueError, RuntimeError, OSError, ArithmeticError) as exc:
             self._fail_init(str(exc))
             return
-        self._engine, self._engine_key = engine, self._key(params)
+        self._use_engine(engine, self._key(params))
         self._inputs = start
         self._history = InputHistory(params["input_timing"])
         self._history.start(self._start_time, start)
@@ -567,7 +577,7 @@ class ChannelSlave(Fmi2Slave):
         self._init_error = None
 
     def _fail_init(self, reason: str) -> None:
-        self._engine, self._engine_key = None, None
+        self._use_engine(None, None)
         self._outputs = [math.nan] * self._n_outputs
         self._init_error = reason
         self._report(f"initialisation failed (config {self.config!r}): {reason}",
@@ -575,55 +585,58 @@ class ChannelSlave(Fmi2Slave):
 
     def _step(self, t0: float, h: float) -> str:
         """One communication step; '' on success, else why it was refused (plain floats
-        and lists: this runs once per doStep)."""
+        and lists, everything looked up once at initialisation: this runs per doStep)."""
         engine = self._engine
         if engine is None:
             return f"the model is not initialised: {self._init_error or 'no initialisation'}"
-        if not (math.isfinite(t0) and math.isfinite(h) and h > 0.0):
+        if not (isfinite(t0) and isfinite(h) and h > 0.0):
             return "the communication step must be finite and positive"
-        inputs = self._inputs
-        for k, value in enumerate(inputs):
-            if not math.isfinite(value):
-                return f"input {self._positions[k].name} = {value!r} is not a finite number"
+        values = self._values
+        inputs = list(map(values.__getitem__, self._position_vrs))
+        if not all(map(isfinite, inputs)):
+            k = next(k for k, value in enumerate(inputs) if not isfinite(value))
+            return f"input {self._positions[k].name} = {inputs[k]!r} is not a finite number"
         velocities = None
         if self._velocities_set:
-            velocities = self._velocities
-            if not all(map(math.isfinite, velocities)):
+            velocities = list(map(values.__getitem__, self._velocity_vrs))
+            if not all(map(isfinite, velocities)):
                 return f"velocity inputs {velocities} are not finite numbers"
+        history = self._history
         t_now = engine.time
         if abs(t0 - t_now) > 1e-9 * max(1.0, abs(t_now)):
-            if self._history.stepped:
+            if history.stepped:
                 return (f"the FMU is at t = {t_now!r} s; set an FMU state to step from "
                         f"another time")
             engine.retime(t0)               # first step: the start time the master uses
-            self._history.retime(t0)
-        target, end_velocity, entries = self._history.step_end(t0, h, inputs, velocities)
+            history.retime(t0)
+        target, end_velocity, entries = history.step_end(t0, h, inputs, velocities)
         t1 = t0 + h
-        saved = self._checkpoint()
+        saved = self._save()
         try:
             result = engine.advance(t1, target, end_velocity)
-            outputs = self._channels.output_list(result, self._eager)
+            outputs = self._read_eager(result)
         except (ValueError, RuntimeError, ArithmeticError, np.linalg.LinAlgError) as exc:
-            self._restore(saved)
-            return f"inputs {target.tolist()} at t = {t1!r} s: {exc}"
-        if not all(map(math.isfinite, outputs)):   # the lazy ones follow from these
-            self._restore(saved)
-            return f"inputs {target.tolist()} at t = {t1!r} s: the solution is not finite"
-        self._history.commit(entries)
-        values = self._values
-        for vr, value in zip(self._eager_vrs, outputs):
-            values[vr] = value
+            self._restore_to(saved)
+            return f"inputs {target} at t = {t1!r} s: {exc}"
+        if not all(map(isfinite, outputs)):   # the lazy ones follow from these
+            self._restore_to(saved)
+            return f"inputs {target} at t = {t1!r} s: the solution is not finite"
+        history.commit(entries)
+        _put(values, self._eager_vrs, self._eager_slice, outputs)
         self._due = result if self._lazy else None
         return ""
 
-    def _checkpoint(self):
-        """The engine's present state before a step (cheaply where it can)."""
-        engine = self._engine
-        return engine.checkpoint() if hasattr(engine, "checkpoint") else engine.get_state()
-
-    def _restore(self, saved) -> None:
-        engine = self._engine
-        (engine.restore if hasattr(engine, "checkpoint") else engine.set_state)(saved)
+    def _use_engine(self, engine, key) -> None:
+        """Make ``engine`` (None: none) the instance's, with how a step saves and restores
+        it: its ``checkpoint``/``restore`` when it has them (cheap), else
+        ``get_state``/``set_state``; looked up here, not per step."""
+        self._engine, self._engine_key = engine, key
+        if engine is None:
+            self._save = self._restore_to = None
+        elif hasattr(engine, "checkpoint"):
+            self._save, self._restore_to = engine.checkpoint, engine.restore
+        else:
+            self._save, self._restore_to = engine.get_state, engine.set_state
 
     def _report(self, message: str, status: Fmi2Status) -> None:
         self._last_message = message
@@ -650,6 +663,22 @@ class ChannelSlave(Fmi2Slave):
             except Exception as exc:  # noqa: BLE001
                 self._report(f"set of value reference {vr} to {value!r} ignored: {exc}",
                              Fmi2Status.error)
+
+
+def _slice_of(vrs: tuple[int, ...]) -> slice | None:
+    """``vrs`` as a slice of the value table when they are consecutive, else None."""
+    if not vrs or vrs != tuple(range(vrs[0], vrs[0] + len(vrs))):
+        return None
+    return slice(vrs[0], vrs[0] + len(vrs))
+
+
+def _put(table: list, vrs: tuple[int, ...], at: slice | None, values: list) -> None:
+    """Write ``values`` into ``table`` at ``vrs`` (``at``: the same as a slice, or None)."""
+    if at is not None:
+        table[at] = values
+    else:
+        for vr, value in zip(vrs, values):
+            table[vr] = value
 
 
 def _load_messages() -> list[str]:

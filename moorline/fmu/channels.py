@@ -37,6 +37,10 @@ class Channel:
         is the time derivative of (used only when the master connects it).
     lazy : bool  an output whose value the result computes when first read (the touchdown
         point): an FMU reads it when a master asks for it, not after every step.
+    component : int, optional  ``read`` gives a vector (a 3-vector of the result) and the
+        channel's value is this component of it. Channels that share one ``read`` function
+        object (x, y and z of a force) are then read with one call per result
+        (:meth:`ChannelTable.reader`).
     """
 
     name: str
@@ -46,6 +50,7 @@ class Channel:
     read: Callable[[Any], float] | None = None
     derivative_of: str | None = None
     lazy: bool = False
+    component: int | None = None
 
     def __post_init__(self):
         if self.causality not in (INPUT, OUTPUT):
@@ -53,6 +58,11 @@ class Channel:
                              f"'input' or 'output'")
         if self.causality == OUTPUT and self.read is None:
             raise ValueError(f"output channel {self.name} needs a read function")
+
+    def value(self, result) -> float:
+        """The channel's value in ``result`` (a Python float)."""
+        value = self.read(result)
+        return float(value if self.component is None else value[self.component])
 
 
 @dataclass(frozen=True)
@@ -96,13 +106,13 @@ class ChannelTable:
                                                             for c in self.positions)
         #: the channels a result has a value for: the time-series columns after ``time``
         self.recorded: tuple[Channel, ...] = tuple(c for c in self.channels if c.read)
-        self._read_outputs = tuple(c.read for c in self.outputs)
+        self._read_all = self.reader(range(len(self.outputs)))
         #: positions in :attr:`outputs` of the outputs read after every step, and of the lazy
         self.eager_indices: tuple[int, ...] = tuple(k for k, c in enumerate(self.outputs)
                                                     if not c.lazy)
         self.lazy_indices: tuple[int, ...] = tuple(k for k, c in enumerate(self.outputs)
                                                    if c.lazy)
-        self._read_recorded = tuple(c.read for c in self.recorded)
+        self._read_recorded = _reader(self.recorded)
 
     def __iter__(self):
         return iter(self.channels)
@@ -132,15 +142,50 @@ class ChannelTable:
     def output_list(self, result, indices=None) -> list[float]:
         """:meth:`output_values` as a list of Python floats (what an FMU serves); only the
         outputs at ``indices`` (positions in :attr:`outputs`) when given."""
-        reads = self._read_outputs
         if indices is None:
-            return [float(read(result)) for read in reads]
-        return [float(reads[k](result)) for k in indices]
+            return self._read_all(result)
+        return self.reader(indices)(result)
+
+    def reader(self, indices) -> Callable[[Any], list[float]]:
+        """A function of a result giving the outputs at ``indices`` (positions in
+        :attr:`outputs`) as Python floats: what :meth:`output_list` gives, with each read
+        function called once per result (the components of a vector read from one
+        ``tolist``). Make it once; call it per step."""
+        return _reader([self.outputs[k] for k in indices])
 
     def recorded_values(self, result) -> list[float]:
         """The :attr:`recorded` channels of ``result`` (a time-series row after its time)."""
-        return [float(read(result)) for read in self._read_recorded]
+        return self._read_recorded(result)
 
     def subset(self, names: Iterable[str]) -> "ChannelTable":
         """The channels named, in the order given."""
         return ChannelTable(self[name] for name in names)
+
+
+def _reader(channels) -> Callable[[Any], list[float]]:
+    """The values of ``channels`` in a result, as :meth:`Channel.value` gives them one by
+    one, with one call of a vector's read function for each run of its components
+    (channels next to each other that share the read function, components ascending)."""
+    runs: list[list] = []       # [read, first component, last + 1] or [read, None, None]
+    for channel in channels:
+        run = runs[-1] if runs else None
+        if (channel.component is not None and run is not None and run[0] is channel.read
+                and run[2] == channel.component):
+            run[2] += 1
+        else:
+            runs.append([channel.read, channel.component,
+                         None if channel.component is None else channel.component + 1])
+    runs = tuple((read, start, stop) for read, start, stop in runs)
+
+    def read_all(result) -> list[float]:
+        out = []                # a loop, not comprehensions (this runs per step)
+        for read, start, stop in runs:
+            value = read(result)
+            if start is None:
+                out.append(float(value))
+            elif type(value) is np.ndarray and value.dtype.kind == "f":
+                out += value.tolist()[start:stop]
+            else:
+                out += map(float, value[start:stop])
+        return out
+    return read_all

@@ -9,48 +9,48 @@ built from the parameters. The FMU class itself is
 """
 from __future__ import annotations
 
+from operator import attrgetter
+
 import numpy as np
 
 from .channels import INPUT, Channel, ChannelTable, Parameter
 
 
-def _fairlead(k):
-    return lambda r: r.positions[-1][k]
+def _fairlead(result):
+    return result.positions[-1]
 
 
-def _force(name, k):
-    return lambda r: getattr(r, name)[k]
-
-
-def _attr(name):
-    return lambda r: getattr(r, name)
-
+_fairlead_force = attrgetter("fairlead_force")
+_anchor_force = attrgetter("anchor_force")
+_tdp_position = attrgetter("tdp_position")
 
 
 _AXES = "xyz"
 _GLOBAL = "(global axes; z = 0 at still water, z up)"
 
+# the x, y, z channels of one vector share its read function (component k): read once
 LINE_CHANNELS = ChannelTable([
-    *(Channel(f"fairlead_{a}", "m", f"fairlead position {a} {_GLOBAL}", INPUT, _fairlead(k))
-      for k, a in enumerate(_AXES)),
+    *(Channel(f"fairlead_{a}", "m", f"fairlead position {a} {_GLOBAL}", INPUT, _fairlead,
+              component=k) for k, a in enumerate(_AXES)),
     *(Channel(f"fairlead_v{a}", "m/s", f"fairlead velocity {a} (optional: used when "
               f"connected; otherwise taken from the positions)", INPUT,
               derivative_of=f"fairlead_{a}") for a in _AXES),
     *(Channel(f"fairlead_f{a}", "N", f"force of the line on the fairlead, {a} {_GLOBAL}",
-              read=_force("fairlead_force", k)) for k, a in enumerate(_AXES)),
+              read=_fairlead_force, component=k) for k, a in enumerate(_AXES)),
     Channel("fairlead_tension", "N", "magnitude of the fairlead force",
-            read=_attr("fairlead_tension")),
+            read=attrgetter("fairlead_tension")),
     *(Channel(f"anchor_f{a}", "N", f"force of the line on the padeye, {a} {_GLOBAL}",
-              read=_force("anchor_force", k)) for k, a in enumerate(_AXES)),
+              read=_anchor_force, component=k) for k, a in enumerate(_AXES)),
     Channel("anchor_tension", "N", "magnitude of the padeye force",
-            read=_attr("anchor_tension")),
+            read=attrgetter("anchor_tension")),
     Channel("tdp_x", "m", "touchdown point (mudline crossing nearest the fairlead), x",
-            read=_force("tdp_position", 0), lazy=True),
-    Channel("tdp_y", "m", "touchdown point, y", read=_force("tdp_position", 1), lazy=True),
+            read=_tdp_position, component=0, lazy=True),
+    Channel("tdp_y", "m", "touchdown point, y", read=_tdp_position, component=1,
+            lazy=True),
     Channel("tdp_z", "m", "touchdown point, z (the mudline; the padeye when the line never "
-            "touches)", read=_force("tdp_position", 2), lazy=True),
+            "touches)", read=_tdp_position, component=2, lazy=True),
     Channel("tdp_tension", "N", "tension of the line at the touchdown point",
-            read=_attr("tdp_tension"), lazy=True),
+            read=attrgetter("tdp_tension"), lazy=True),
 ])
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 from functools import lru_cache
+from operator import attrgetter
 from pathlib import Path
 
 import numpy as np
@@ -30,18 +31,19 @@ POSE = (("x", "m", "surge position of the reference point (global x)"),
                         "MoorDyn deck)"),
         ("pitch", "rad", "pitch angle"),
         ("yaw", "rad", "yaw angle"))
-#: Per-line outputs: name, unit, description, read(line report).
+#: Per-line outputs: name, unit, description, the line report's attribute and, for a
+#: vector, the component.
 LINE_OUTPUTS = (
     ("fairlead_fx", "N", "force of the line on the vessel at its fairlead, global x",
-     lambda l: l.fairlead_force[0]),
-    ("fairlead_fy", "N", "... global y", lambda l: l.fairlead_force[1]),
-    ("fairlead_fz", "N", "... global z", lambda l: l.fairlead_force[2]),
-    ("fairlead_tension", "N", "magnitude of the fairlead force", lambda l: l.fairlead_tension),
-    ("anchor_tension", "N", "magnitude of the force on the padeye", lambda l: l.anchor_tension),
+     "fairlead_force", 0),
+    ("fairlead_fy", "N", "... global y", "fairlead_force", 1),
+    ("fairlead_fz", "N", "... global z", "fairlead_force", 2),
+    ("fairlead_tension", "N", "magnitude of the fairlead force", "fairlead_tension", None),
+    ("anchor_tension", "N", "magnitude of the force on the padeye", "anchor_tension", None),
     ("uplift_angle", "rad", "angle of the padeye force above the horizontal",
-     lambda l: l.uplift_angle),
-    ("tdp_x", "m", "touchdown point, global x", lambda l: l.tdp[0]),
-    ("tdp_y", "m", "touchdown point, global y", lambda l: l.tdp[1]),
+     "uplift_angle", None),
+    ("tdp_x", "m", "touchdown point, global x", "tdp", 0),
+    ("tdp_y", "m", "touchdown point, global y", "tdp", 1),
 )
 
 
@@ -49,37 +51,37 @@ def _rate_unit(unit: str) -> str:
     return {"m": "m/s", "rad": "rad/s"}[unit]
 
 
-def _load(k):
-    """Component k of the load (force, then moment) without stacking it per read."""
-    if k < 3:
-        return lambda r: r.force[k]
-    return lambda r: r.moment[k - 3]
+def _line(i: int, attribute: str):
+    """Read ``attribute`` of line i's report."""
+    get = attrgetter(attribute)
+    return lambda r: get(r.lines[i])
 
 
-def _line(i, read):
-    return lambda r: read(r.lines[i])
+def _pose(result):
+    return result.pose
 
 
 def system_channels(n_lines: int) -> ChannelTable:
-    """The channel table of a system of ``n_lines`` lines."""
-    channels = [Channel(name, unit, description, INPUT, _load_pose(k))
+    """The channel table of a system of ``n_lines`` lines (the components of one vector
+    share its read function: it is read once per result)."""
+    channels = [Channel(name, unit, description, INPUT, _pose, component=k)
                 for k, (name, unit, description) in enumerate(POSE)]
     channels += [Channel(f"{name}_rate", _rate_unit(unit), f"time derivative of {name} "
                          f"(optional: used when connected)", INPUT, derivative_of=name)
                  for name, unit, _ in POSE]
-    channels += [Channel(f"force_{a}", "N", f"force of the mooring on the vessel, global {a}",
-                         read=_load(k)) for k, a in enumerate("xyz")]
-    channels += [Channel(f"moment_{a}", "N.m", f"moment of the mooring about the reference "
-                         f"point, global {a}", read=_load(3 + k)) for k, a in enumerate("xyz")]
+    for quantity, unit, text in (("force", "N", "force of the mooring on the vessel, global"),
+                                 ("moment", "N.m", "moment of the mooring about the reference "
+                                  "point, global")):
+        read = attrgetter(quantity)
+        channels += [Channel(f"{quantity}_{a}", unit, f"{text} {a}", read=read, component=k)
+                     for k, a in enumerate("xyz")]
     for i in range(n_lines):
+        reads = {attribute: _line(i, attribute) for *_, attribute, _ in LINE_OUTPUTS}
         channels += [Channel(f"line[{i + 1}].{name}", unit, f"line {i + 1}: {description}",
-                             read=_line(i, read), lazy=name.startswith("tdp_"))
-                     for name, unit, description, read in LINE_OUTPUTS]
+                             read=reads[attribute], component=component,
+                             lazy=name.startswith("tdp_"))
+                     for name, unit, description, attribute, component in LINE_OUTPUTS]
     return ChannelTable(channels)
-
-
-def _load_pose(k):
-    return lambda r: r.pose[k]
 
 
 def system_parameters() -> tuple[Parameter, ...]:

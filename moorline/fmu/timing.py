@@ -23,6 +23,7 @@ Measured figures for both are in the README's FMU section.
 """
 from __future__ import annotations
 
+from operator import itemgetter
 from typing import Sequence
 
 import numpy as np
@@ -57,10 +58,13 @@ def _lagrange_floats(ts: list, ps: list, t: float) -> tuple[list, list]:
         return [b + s * (t - ts[1]) for b, s in zip(ps[1], slope)], slope
     t0, t1, t2 = ts
     d0, d1, d2 = (t0 - t1) * (t0 - t2), (t1 - t0) * (t1 - t2), (t2 - t0) * (t2 - t1)
-    v0, v1, v2 = (t - t1) * (t - t2) / d0, (t - t0) * (t - t2) / d1, (t - t0) * (t - t1) / d2
-    s0, s1, s2 = (2 * t - t1 - t2) / d0, (2 * t - t0 - t2) / d1, (2 * t - t0 - t1) / d2
-    value = [a * v0 + b * v1 + c * v2 for a, b, c in zip(*ps)]
-    slope = [a * s0 + b * s1 + c * s2 for a, b, c in zip(*ps)]
+    e0, e1, e2, tt = t - t0, t - t1, t - t2, 2 * t     # each difference computed once
+    v0, v1, v2 = e1 * e2 / d0, e0 * e2 / d1, e0 * e1 / d2
+    s0, s1, s2 = (tt - t1 - t2) / d0, (tt - t0 - t2) / d1, (tt - t0 - t1) / d2
+    value, slope = [], []
+    for a, b, c in zip(*ps):      # a loop, not two comprehensions: half the time for 3
+        value.append(a * v0 + b * v1 + c * v2)
+        slope.append(a * s0 + b * s1 + c * s2)
     return value, slope
 
 
@@ -122,36 +126,48 @@ class InputHistory:
 
         Returns
         -------
-        target : ndarray  [m]  where the model is to be at t0 + h.
-        velocity : ndarray  [m/s]  its velocity there.
+        target : list of float  [m]  where the model is to be at t0 + h.
+        velocity : list of float  [m/s]  its velocity there.
         entries : list  the history after the step (give it to :meth:`commit`).
         """
-        p = [float(c) for c in position]
-        v = None if velocity is None else [float(c) for c in velocity]
+        p = list(map(float, position))
+        v = None if velocity is None else list(map(float, velocity))
         t1 = t0 + h
         late = self.timing == END_OF_STEP
         at = t1 if late else t0
-        entries = [e for e in self.entries if e[0] < at - SAME_TIME]
+        limit = at - SAME_TIME
+        entries = []
+        for entry in self.entries:
+            if entry[0] < limit:
+                entries.append(entry)
         entries.append((at, p, v))
         del entries[:-HISTORY]
         if late and v is not None:
-            return np.array(p), np.array(v), entries
+            return p, v, entries
         if late:
-            _, slope = _lagrange_floats([e[0] for e in entries], [e[1] for e in entries], t1)
-            return np.array(p), np.array(slope), entries
+            _, slope = _lagrange_floats(*_times_and_points(entries), t1)
+            return p, slope, entries
         if v is None:
-            target, end_velocity = _lagrange_floats([e[0] for e in entries],
-                                                    [e[1] for e in entries], t1)
-            return np.array(target), np.array(end_velocity), entries
+            target, end_velocity = _lagrange_floats(*_times_and_points(entries), t1)
+            return target, end_velocity, entries
         previous = entries[-2] if len(entries) > 1 and entries[-2][2] is not None else None
         if previous is None:
             acceleration = [0.0] * len(v)
         else:
             dt = t0 - previous[0]
             acceleration = [(a - b) / dt for a, b in zip(v, previous[2])]
-        return (np.array([x + u * h + 0.5 * a * h * h for x, u, a in zip(p, v, acceleration)]),
-                np.array([u + a * h for u, a in zip(v, acceleration)]), entries)
+        return ([x + u * h + 0.5 * a * h * h for x, u, a in zip(p, v, acceleration)],
+                [u + a * h for u, a in zip(v, acceleration)], entries)
 
     def commit(self, entries, stepped: bool = True) -> None:
-        self.entries = list(entries)
+        """Keep ``entries`` (from :meth:`step_end`: a fresh list, kept as it is)."""
+        self.entries = entries
         self.stepped = stepped
+
+
+_time_of, _point_of = itemgetter(0), itemgetter(1)
+
+
+def _times_and_points(entries) -> tuple[list, list]:
+    """The times and the positions of history entries."""
+    return list(map(_time_of, entries)), list(map(_point_of, entries))
