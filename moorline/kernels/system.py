@@ -47,7 +47,7 @@ REACH_MARGIN = 1e-12
 @kernel
 def advance_along_poses(state0, times, poses, points, axes, nodes, currents, seg, node,
                         par, cz, cvel, scheme, settings, reach, state1, node_force, lines,
-                        work, force):
+                        work, force, ends):
     """Every line's equal steps from ``times[0]`` to ``times[1]``, ... ``times[-1]`` [s],
     its fairlead the body point ``points[i]`` (body frame) of the pose, rate and
     acceleration ``poses[k]`` (3, 6) at the end of step k (the kinematics' Euler
@@ -56,21 +56,25 @@ def advance_along_poses(state0, times, poses, points, axes, nodes, currents, seg
     On success (:data:`DONE`)
     ``state1`` holds the lines' states at ``times[-1]``, ``node_force`` (F - M a) and
     ``lines`` (tension, embedded fraction) those of each line's last step, ``work`` each
-    line's work and ``force`` (3,) the sum of the fairlead forces (line by line, as
-    numpy's sum over the lines). The status (:data:`DONE`, :data:`OUT_OF_REACH`,
+    line's work, ``force`` (3,) the sum of the fairlead forces (line by line, as numpy's
+    sum over the lines) and ``ends`` (2 N, 3) each fairlead's arm from the reference
+    point (the pose's position at ``times[-1]``), then each fairlead force. The status (:data:`DONE`, :data:`OUT_OF_REACH`,
     :data:`NOT_CONVERGED`).
     """
-    motions = np.empty((times.shape[0] - 1, 3, points.shape[0], 3))
-    for k in range(times.shape[0] - 1):
+    steps = times.shape[0] - 1
+    motions = np.empty((steps, 3, points.shape[0], 3))
+    for k in range(steps):
         body_point_motion(poses[k, 0], poses[k, 1], poses[k, 2], points, axes, motions[k])
-    return _advance_lines(state0, times, motions, nodes, currents, seg, node, par, cz, cvel,
-                          scheme, settings, reach, state1, node_force, lines, work, force)
+    origin = poses[steps - 1, 0, :3]
+    return _advance_lines(state0, times, motions, origin, nodes, currents, seg, node, par,
+                          cz, cvel, scheme, settings, reach, state1, node_force, lines, work,
+                          force, ends)
 
 
 @kernel
 def advance_to_pose(state0, times, pose, rate, linear, points, axes, nodes, currents, seg,
                     node, par, cz, cvel, scheme, settings, reach, state1, node_force, lines,
-                    work, force):
+                    work, force, ends):
     """:func:`advance_along_poses` with each fairlead moving from its last position and
     velocity (the state's) to the body point at ``pose`` (6,) with its velocity at the
     pose's ``rate`` (6,), along the cubic Hermite path of
@@ -89,6 +93,7 @@ def advance_to_pose(state0, times, pose, rate, linear, points, axes, nodes, curr
     t0, t1 = times[0], times[steps]
     h = t1 - t0
     h2 = math.pow(h, 2.0)
+    origin = pose[:3]
     for i in range(n_lines):
         n = nodes[i + 1] - nodes[i]
         r0 = 4 * nodes[i] - i
@@ -112,14 +117,17 @@ def advance_to_pose(state0, times, pose, rate, linear, points, axes, nodes, curr
                 motions[k, 0, i, p] = h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1
                 motions[k, 1, i, p] = (d00 * p0 + d10 * m0 + d01 * p1 + d11 * m1) / h
                 motions[k, 2, i, p] = (a00 * p0 + a10 * m0 + a01 * p1 + a11 * m1) / h2
-    return _advance_lines(state0, times, motions, nodes, currents, seg, node, par, cz, cvel,
-                          scheme, settings, reach, state1, node_force, lines, work, force)
+    return _advance_lines(state0, times, motions, origin, nodes, currents, seg, node, par,
+                          cz, cvel, scheme, settings, reach, state1, node_force, lines, work,
+                          force, ends)
 
 
 @kernel
-def _advance_lines(state0, times, motions, nodes, currents, seg, node, par, cz, cvel,
-                   scheme, settings, reach, state1, node_force, lines, work, force):
-    """The lines' steps along ``motions`` (steps, 3, N, 3), for both entries."""
+def _advance_lines(state0, times, motions, origin, nodes, currents, seg, node, par, cz,
+                   cvel, scheme, settings, reach, state1, node_force, lines, work, force,
+                   ends):
+    """The lines' steps along ``motions`` (steps, 3, N, 3), for both entries; ``origin``
+    (3,) the vessel's reference point at the end."""
     n_lines = nodes.shape[0] - 1
     steps = times.shape[0] - 1
     last = steps - 1
@@ -160,6 +168,8 @@ def _advance_lines(state0, times, motions, nodes, currents, seg, node, par, cz, 
             return NOT_CONVERGED
         for p in range(3):           # numpy's order: the first line's, then each added
             force[p] = node_force[b - 1, p] if i == 0 else force[p] + node_force[b - 1, p]
+            ends[i, p] = state1[r0 + b - a - 1, p] - origin[p]
+            ends[n_lines + i, p] = node_force[b - 1, p]
     return DONE
 
 
@@ -175,7 +185,7 @@ def warm() -> None:
              np.ones((n, 3)), par, np.zeros(1), np.zeros((1, 3)), np.zeros((1, 4)),
              np.zeros((1, 4)), np.zeros((1, 5)))
     outputs = (np.empty((4 * n - 1, 3)), np.empty((n, 3)), np.empty((2, n - 1)),
-               np.empty((1, 5)), np.empty(3))
+               np.empty((1, 5)), np.empty(3), np.empty((2, 3)))
     advance_along_poses(state, times, np.full((1, 3, 6), np.nan), *lines, *outputs)
     advance_to_pose(state, times, nan, nan.copy(), True, *lines, *outputs)
 

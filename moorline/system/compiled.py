@@ -90,13 +90,14 @@ class CompiledLines:
         if poses.shape != (n, 3, 6):
             return None
         out = self._advance_along(self._state0(), np.array(times), poses)
-        force = self._commit(out, time, span, n)
-        return None if force is None else (force, poses[-1])
+        loads = self._commit(out, time, span, n)
+        return None if loads is None else (*loads, poses[-1])
 
     def to(self, time: float, pose: np.ndarray, rate: np.ndarray, linear: bool):
         """The lines advanced to ``time`` with the vessel arriving at ``pose`` (as each
         line's ``advance`` to its body point, with its velocity at ``rate`` unless
-        ``linear``); the vessel force (3,), or None as :meth:`along`."""
+        ``linear``); the vessel force (3,) and the fairleads' arms and forces (2 n, 3), or
+        None as :meth:`along`."""
         times, span, n = self._times(time)
         out = self._advance_to(self._state0(), np.array(times), pose, rate, linear)
         return self._commit(out, time, span, n)
@@ -123,7 +124,8 @@ class CompiledLines:
 
     def _outputs(self):
         return (np.empty((self.n_rows, 3)), np.empty((int(self.nodes[-1]), 3)),
-                np.empty((2, self.n_segments)), np.empty((len(self.sims), 5)), np.empty(3))
+                np.empty((2, self.n_segments)), np.empty((len(self.sims), 5)), np.empty(3),
+                np.empty((2 * len(self.sims), 3)))
 
     def _advance_along(self, state0, times, poses):
         out = self._outputs()
@@ -146,7 +148,7 @@ class CompiledLines:
         ``LineSimulator._compiled_steps`` and ``_follow`` do); the vessel force."""
         if out is None:
             return None
-        packed, node_force, lines, work, force = out
+        packed, node_force, lines, work, force, ends = out
         made = []
         for sim, (r0, r1, a, b, s0, s1, m), row in zip(self.sims, self._rows, work.tolist()):
             old = sim._state
@@ -163,7 +165,7 @@ class CompiledLines:
                                          lines[1, s0:s1], int(row[1]), row[2], owned=True)
             made.append(state)
         self._made, self._packed = tuple(made), packed
-        return force
+        return force, ends
 
 
 def compiled_lines(sims, points, order: str) -> CompiledLines | None:

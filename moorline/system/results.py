@@ -190,11 +190,22 @@ def system_result(system, meshes, pose: np.ndarray, results: list[LineResult], *
     the pose placed there), global axes."""
     pose = np.array(pose, dtype=float)
     n = len(results)
-    # the fairlead positions and forces of all lines gathered in one array; the moment's
-    # sums over the lines are the BLAS dot products they always were (bit for bit)
+    # the fairlead positions and forces of all lines gathered in one array
     ends = np.array([r.positions[-1] for r in results] + [r.fairlead_force for r in results])
-    forces = ends[n:]
-    (a0, a1, a2), (f0, f1, f2) = (ends[:n] - pose[:3]).T, forces.T
+    ends[:n] -= pose[:3]
+    return assembled(system, meshes, pose, results, ends[n:].sum(axis=0), ends, time=time)
+
+
+def assembled(system, meshes, pose: np.ndarray, results, force: np.ndarray,
+              ends: np.ndarray, *, time: float = 0.0) -> SystemResult:
+    """:func:`system_result` of the force ``force`` (3,) [N] (the lines' fairlead forces
+    summed over the lines in order) and ``ends`` (2 n, 3): each fairlead's arm from the
+    reference point, then each fairlead force (a compiled advance of all lines hands
+    both over: :mod:`moorline.system.compiled`). ``pose`` is kept, not copied."""
+    n = len(results)
+    # the moment's sums over the lines are the BLAS dot products they always were (bit
+    # for bit)
+    (a0, a1, a2), (f0, f1, f2) = ends[:n].T, ends[n:].T
     moment = np.array([a1.dot(f2) - a2.dot(f1), a2.dot(f0) - a0.dot(f2),
                        a0.dot(f1) - a1.dot(f0)])
     reports = tuple([line_report(name, line, mesh, result) if line.rated
@@ -202,6 +213,6 @@ def system_result(system, meshes, pose: np.ndarray, results: list[LineResult], *
                      for name, line, mesh, result
                      in zip(system.line_names, system.lines, meshes, results)])
     out = object.__new__(SystemResult)
-    out.__dict__.update(pose=pose, force=forces.sum(axis=0), moment=moment, lines=reports,
+    out.__dict__.update(pose=pose, force=force, moment=moment, lines=reports,
                         euler_order=system.euler_order, time=float(time))
     return out

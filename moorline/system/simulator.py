@@ -23,7 +23,7 @@ from ..errors import ConfigError
 from .compiled import compiled_lines
 from .kinematics import body_point_motion_of, check_pose
 from .model import MooringSystem
-from .results import SystemResult, system_result
+from .results import SystemResult, assembled, system_result
 
 
 @dataclass
@@ -182,9 +182,9 @@ class SystemSimulator:
         compiled = self._compiled
         if compiled is not None and type(time) in _TIMES and math.isfinite(time) \
                 and time > self.lines[0].state.time and compiled.applies():
-            force = compiled.to(float(time), pose, rate, rate is _ZERO6)
-            if force is not None:
-                return self._finish(time, pose, rate, [sim.result for sim in self.lines])
+            loads = compiled.to(float(time), pose, rate, rate is _ZERO6)
+            if loads is not None:
+                return self._assemble(time, pose, rate, *loads)
         points, velocities, _ = self._motion(pose, rate, _ZERO6)
         states = tuple(sim.state for sim in self.lines)     # to go back to (_snapshot)
         results = []
@@ -224,8 +224,8 @@ class SystemSimulator:
         if compiled is not None and compiled.applies():
             done = compiled.along(time, path)
             if done is not None:
-                pose, rate, _ = done[1]
-                return self._finish(time, pose, rate, [sim.result for sim in lines])
+                force, ends, (pose, rate, _) = done
+                return self._assemble(time, pose, rate, force, ends)
         paths = _FairleadPaths(path, self._motion)
         results = []
         try:
@@ -256,6 +256,14 @@ class SystemSimulator:
     def _finish(self, time, pose, rate, results) -> SystemResult:
         self._pose, self._rate = np.array(pose, dtype=float), np.array(rate, dtype=float)
         self._result = system_result(self.system, self.meshes, self._pose, results, time=time)
+        return self._result
+
+    def _assemble(self, time, pose, rate, force, ends) -> SystemResult:
+        """:meth:`_finish` of a compiled call of all lines (:mod:`.compiled`), which hands
+        the force and the fairleads' arms and forces over."""
+        self._pose, self._rate = np.array(pose, dtype=float), np.array(rate, dtype=float)
+        self._result = assembled(self.system, self.meshes, self._pose.copy(),
+                                 [sim._result for sim in self.lines], force, ends, time=time)
         return self._result
 
     def _require_started(self) -> None:
