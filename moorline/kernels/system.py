@@ -47,7 +47,7 @@ REACH_MARGIN = 1e-12
 @kernel
 def advance_along_poses(state0, times, poses, points, axes, nodes, currents, seg, node,
                         par, cz, cvel, scheme, settings, reach, state1, node_force, lines,
-                        work, force, ends):
+                        work, force, moment):
     """Every line's equal steps from ``times[0]`` to ``times[1]``, ... ``times[-1]`` [s],
     its fairlead the body point ``points[i]`` (body frame) of the pose, rate and
     acceleration ``poses[k]`` (3, 6) at the end of step k (the kinematics' Euler
@@ -57,8 +57,9 @@ def advance_along_poses(state0, times, poses, points, axes, nodes, currents, seg
     ``state1`` holds the lines' states at ``times[-1]``, ``node_force`` (F - M a) and
     ``lines`` (tension, embedded fraction) those of each line's last step, ``work`` each
     line's work, ``force`` (3,) the sum of the fairlead forces (line by line, as numpy's
-    sum over the lines) and ``ends`` (2 N, 3) each fairlead's arm from the reference
-    point (the pose's position at ``times[-1]``), then each fairlead force. The status (:data:`DONE`, :data:`OUT_OF_REACH`,
+    sum over the lines) and ``moment`` (3,) their moment about the reference point (the
+    pose's position at ``times[-1]``), as :func:`moorline.system.results.moment_of`.
+    The status (:data:`DONE`, :data:`OUT_OF_REACH`,
     :data:`NOT_CONVERGED`).
     """
     steps = times.shape[0] - 1
@@ -68,13 +69,13 @@ def advance_along_poses(state0, times, poses, points, axes, nodes, currents, seg
     origin = poses[steps - 1, 0, :3]
     return _advance_lines(state0, times, motions, origin, nodes, currents, seg, node, par,
                           cz, cvel, scheme, settings, reach, state1, node_force, lines, work,
-                          force, ends)
+                          force, moment)
 
 
 @kernel
 def advance_to_pose(state0, times, pose, rate, linear, points, axes, nodes, currents, seg,
                     node, par, cz, cvel, scheme, settings, reach, state1, node_force, lines,
-                    work, force, ends):
+                    work, force, moment):
     """:func:`advance_along_poses` with each fairlead moving from its last position and
     velocity (the state's) to the body point at ``pose`` (6,) with its velocity at the
     pose's ``rate`` (6,), along the cubic Hermite path of
@@ -119,13 +120,13 @@ def advance_to_pose(state0, times, pose, rate, linear, points, axes, nodes, curr
                 motions[k, 2, i, p] = (a00 * p0 + a10 * m0 + a01 * p1 + a11 * m1) / h2
     return _advance_lines(state0, times, motions, origin, nodes, currents, seg, node, par,
                           cz, cvel, scheme, settings, reach, state1, node_force, lines, work,
-                          force, ends)
+                          force, moment)
 
 
 @kernel
 def _advance_lines(state0, times, motions, origin, nodes, currents, seg, node, par, cz,
                    cvel, scheme, settings, reach, state1, node_force, lines, work, force,
-                   ends):
+                   moment):
     """The lines' steps along ``motions`` (steps, 3, N, 3), for both entries; ``origin``
     (3,) the vessel's reference point at the end."""
     n_lines = nodes.shape[0] - 1
@@ -142,6 +143,7 @@ def _advance_lines(state0, times, motions, origin, nodes, currents, seg, node, p
         if chord > reach[i, REACH] * (1.0 - REACH_MARGIN) or chord < 1e-6 * (1.0 + 1e-9):
             return OUT_OF_REACH
     motion = np.empty((steps, 3, 3))
+    sums = np.zeros(6)
     n = nodes[1] - nodes[0]
     w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags, s33, s3 = workspace(n)
     for i in range(n_lines):
@@ -168,8 +170,19 @@ def _advance_lines(state0, times, motions, origin, nodes, currents, seg, node, p
             return NOT_CONVERGED
         for p in range(3):           # numpy's order: the first line's, then each added
             force[p] = node_force[b - 1, p] if i == 0 else force[p] + node_force[b - 1, p]
-            ends[i, p] = state1[r0 + b - a - 1, p] - origin[p]
-            ends[n_lines + i, p] = node_force[b - 1, p]
+        # the moment about the reference point, sum_i a_i x f_i, in the order of
+        # moorline.system.results.moment_of
+        tip = r0 + b - a - 1
+        a0, a1, a2 = (state1[tip, 0] - origin[0], state1[tip, 1] - origin[1],
+                      state1[tip, 2] - origin[2])
+        f0, f1, f2 = node_force[b - 1, 0], node_force[b - 1, 1], node_force[b - 1, 2]
+        sums[0] += a1 * f2
+        sums[1] += a2 * f1
+        sums[2] += a2 * f0
+        sums[3] += a0 * f2
+        sums[4] += a0 * f1
+        sums[5] += a1 * f0
+    moment[0], moment[1], moment[2] = sums[0] - sums[1], sums[2] - sums[3], sums[4] - sums[5]
     return DONE
 
 
@@ -185,7 +198,7 @@ def warm() -> None:
              np.ones((n, 3)), par, np.zeros(1), np.zeros((1, 3)), np.zeros((1, 4)),
              np.zeros((1, 4)), np.zeros((1, 5)))
     outputs = (np.empty((4 * n - 1, 3)), np.empty((n, 3)), np.empty((2, n - 1)),
-               np.empty((1, 5)), np.empty(3), np.empty((2, 3)))
+               np.empty((1, 5)), np.empty(3), np.empty(3))
     advance_along_poses(state, times, np.full((1, 3, 6), np.nan), *lines, *outputs)
     advance_to_pose(state, times, nan, nan.copy(), True, *lines, *outputs)
 

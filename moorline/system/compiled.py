@@ -39,9 +39,15 @@ class CompiledLines:
         self.sims = tuple(sims)
         counts = [sim.mesh.n_nodes for sim in self.sims]
         self.nodes = np.concatenate(([0], np.cumsum(counts))).astype(np.int64)
-        # each line's rows: state (r0, r1), nodes (a, b), segments (s0, s1), its nodes m
-        self._rows = [(4 * a - i, 4 * b - i - 1, a, b, a - i, b - i - 1, b - a) for i, (a, b)
-                      in enumerate(zip(self.nodes[:-1].tolist(), self.nodes[1:].tolist()))]
+        # each line's rows: of its state's positions, velocities, accelerations and soil
+        # forces, of its nodes and of its segments
+        self._views = []
+        for i, (sim, a, b) in enumerate(zip(self.sims, self.nodes[:-1].tolist(),
+                                            self.nodes[1:].tolist())):
+            r, m = 4 * a - i, b - a
+            self._views.append((sim, (slice(r, r + m), slice(r + m, r + 2 * m),
+                                      slice(r + 2 * m, r + 3 * m), slice(r + 3 * m, r + 4 * m - 1)),
+                                slice(a, b), slice(a - i, b - i - 1)))
         lines = [sim.forces.line for sim in self.sims]
         self.seg = kernel_array(np.concatenate([line.seg for line in lines]))
         self.node = kernel_array(np.concatenate([line.node for line in lines]))
@@ -96,8 +102,8 @@ class CompiledLines:
     def to(self, time: float, pose: np.ndarray, rate: np.ndarray, linear: bool):
         """The lines advanced to ``time`` with the vessel arriving at ``pose`` (as each
         line's ``advance`` to its body point, with its velocity at ``rate`` unless
-        ``linear``); the vessel force (3,) and the fairleads' arms and forces (2 n, 3), or
-        None as :meth:`along`."""
+        ``linear``); the vessel force and moment (3,) each, or None as
+        :meth:`along`."""
         times, span, n = self._times(time)
         out = self._advance_to(self._state0(), np.array(times), pose, rate, linear)
         return self._commit(out, time, span, n)
@@ -125,7 +131,7 @@ class CompiledLines:
     def _outputs(self):
         return (np.empty((self.n_rows, 3)), np.empty((int(self.nodes[-1]), 3)),
                 np.empty((2, self.n_segments)), np.empty((len(self.sims), 5)), np.empty(3),
-                np.empty((2 * len(self.sims), 3)))
+                np.empty(3))
 
     def _advance_along(self, state0, times, poses):
         out = self._outputs()
@@ -148,24 +154,27 @@ class CompiledLines:
         ``LineSimulator._compiled_steps`` and ``_follow`` do); the vessel force."""
         if out is None:
             return None
-        packed, node_force, lines, work, force, ends = out
+        packed, node_force, lines, work, force, moment = out
+        tension, fraction = lines
+        dt = span / n
         made = []
-        for sim, (r0, r1, a, b, s0, s1, m), row in zip(self.sims, self._rows, work.tolist()):
+        for (sim, rows, nodes, segs), (_, iterations, residual, evaluations,
+                                       factorisations) in zip(self._views, work.tolist()):
             old = sim._state
-            state = SimulatorState(time, packed[r0:r0 + m], packed[r0 + m:r0 + 2 * m],
-                                   packed[r0 + 2 * m:r0 + 3 * m], packed[r0 + 3 * m:r1],
-                                   old.step, old.error)
+            state = SimulatorState(time, packed[rows[0]], packed[rows[1]], packed[rows[2]],
+                                   packed[rows[3]], old.step, old.error)
             stats = sim.stats
-            stats.evaluations += int(row[3])
-            stats.factorisations += int(row[4])
-            stats.took(span / n, n)
+            stats.evaluations += int(evaluations)
+            stats.factorisations += int(factorisations)
+            stats.took(dt, n)
             sim._state = state
             sim._fairlead_velocity = state.velocities[-1].copy()
-            sim._result = sim._result_of(state, lines[0, s0:s1], node_force[a:b],
-                                         lines[1, s0:s1], int(row[1]), row[2], owned=True)
+            sim._result = sim._result_of(state, tension[segs], node_force[nodes],
+                                         fraction[segs], int(iterations), residual,
+                                         owned=True)
             made.append(state)
         self._made, self._packed = tuple(made), packed
-        return force, ends
+        return force, moment
 
 
 def compiled_lines(sims, points, order: str) -> CompiledLines | None:

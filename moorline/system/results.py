@@ -187,27 +187,37 @@ def system_result(system, meshes, pose: np.ndarray, results: list[LineResult], *
                   time: float = 0.0) -> SystemResult:
     """The vessel load of solved lines: ``F = sum f_i``, ``M = sum a_i x f_i`` with the arm
     ``a_i`` from the reference point at ``pose`` to fairlead i (the line's last node, which
-    the pose placed there), global axes."""
+    the pose placed there), global axes (:func:`moment_of`)."""
     pose = np.array(pose, dtype=float)
-    n = len(results)
-    # the fairlead positions and forces of all lines gathered in one array
-    ends = np.array([r.positions[-1] for r in results] + [r.fairlead_force for r in results])
-    ends[:n] -= pose[:3]
-    return assembled(system, meshes, pose, results, ends[n:].sum(axis=0), ends, time=time)
+    forces = np.array([r.fairlead_force for r in results])
+    moment = moment_of([r.positions[-1] for r in results], forces, pose)
+    return assembled(system, meshes, pose, results, forces.sum(axis=0), moment, time=time)
+
+
+def moment_of(points, forces, pose) -> np.ndarray:
+    """``M = sum_i (p_i - r) x f_i`` [N m] of the forces ``forces[i]`` at the points
+    ``points[i]`` about the reference point ``r = pose[:3]``: each component's two sums of
+    products over the lines in order, in plain floats, then their difference (the
+    compiled advance of all lines, :mod:`moorline.kernels.system`, sums the same way)."""
+    x, y, z = pose[:3].tolist()
+    s12 = s21 = s20 = s02 = s01 = s10 = 0.0
+    for (p0, p1, p2), (f0, f1, f2) in zip(np.asarray(points).tolist(),
+                                          np.asarray(forces).tolist()):
+        a0, a1, a2 = p0 - x, p1 - y, p2 - z
+        s12 += a1 * f2
+        s21 += a2 * f1
+        s20 += a2 * f0
+        s02 += a0 * f2
+        s01 += a0 * f1
+        s10 += a1 * f0
+    return np.array([s12 - s21, s20 - s02, s01 - s10])
 
 
 def assembled(system, meshes, pose: np.ndarray, results, force: np.ndarray,
-              ends: np.ndarray, *, time: float = 0.0) -> SystemResult:
-    """:func:`system_result` of the force ``force`` (3,) [N] (the lines' fairlead forces
-    summed over the lines in order) and ``ends`` (2 n, 3): each fairlead's arm from the
-    reference point, then each fairlead force (a compiled advance of all lines hands
-    both over: :mod:`moorline.system.compiled`). ``pose`` is kept, not copied."""
-    n = len(results)
-    # the moment's sums over the lines are the BLAS dot products they always were (bit
-    # for bit)
-    (a0, a1, a2), (f0, f1, f2) = ends[:n].T, ends[n:].T
-    moment = np.array([a1.dot(f2) - a2.dot(f1), a2.dot(f0) - a0.dot(f2),
-                       a0.dot(f1) - a1.dot(f0)])
+              moment: np.ndarray, *, time: float = 0.0) -> SystemResult:
+    """:func:`system_result` of the force and moment (3,) each, computed already (by it,
+    or by the compiled advance of all lines: :mod:`moorline.system.compiled`); ``pose``
+    is kept, not copied."""
     reports = tuple([line_report(name, line, mesh, result) if line.rated
                      else _report(name, result, line, mesh)
                      for name, line, mesh, result

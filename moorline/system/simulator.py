@@ -224,8 +224,8 @@ class SystemSimulator:
         if compiled is not None and compiled.applies():
             done = compiled.along(time, path)
             if done is not None:
-                force, ends, (pose, rate, _) = done
-                return self._assemble(time, pose, rate, force, ends)
+                force, moment, (pose, rate, _) = done
+                return self._assemble(time, pose, rate, force, moment)
         paths = _FairleadPaths(path, self._motion)
         results = []
         try:
@@ -258,12 +258,12 @@ class SystemSimulator:
         self._result = system_result(self.system, self.meshes, self._pose, results, time=time)
         return self._result
 
-    def _assemble(self, time, pose, rate, force, ends) -> SystemResult:
+    def _assemble(self, time, pose, rate, force, moment) -> SystemResult:
         """:meth:`_finish` of a compiled call of all lines (:mod:`.compiled`), which hands
-        the force and the fairleads' arms and forces over."""
+        the force and moment over."""
         self._pose, self._rate = np.array(pose, dtype=float), np.array(rate, dtype=float)
         self._result = assembled(self.system, self.meshes, self._pose.copy(),
-                                 [sim._result for sim in self.lines], force, ends, time=time)
+                                 [sim._result for sim in self.lines], force, moment, time=time)
         return self._result
 
     def _require_started(self) -> None:
