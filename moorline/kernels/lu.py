@@ -10,57 +10,78 @@ dominated by its (block-diagonal) mass term and the static stiffness is a sum of
 springs, so no pivoting across blocks is needed; each ``D'_i`` is factorised with partial
 pivoting. A zero pivot (an exactly singular block) reports failure, as LAPACK's dgbtrf
 reports a singular matrix.
+
+The 3x3 blocks are held in scalars (registers) rather than small arrays: the compiler
+cannot keep array entries in registers across the stores into the output arrays, which
+may alias them. Every operation and its order is that of the textbook loops the
+docstrings name (row swaps, multipliers ``a[r, c] *= 1 / a[c, c]``, forward and backward
+substitution with a division by the pivot), so the factors and solutions are the same
+to the bit.
 """
 from __future__ import annotations
-
-import numpy as np
 
 from .jit import inlined, kernel
 
 
 @inlined
-def _factor3(a, piv):
-    """LU of the 3x3 block ``a`` in place with partial pivoting; False if singular."""
-    for c in range(3):
-        best = c
-        big = abs(a[c, c])
-        for r in range(c + 1, 3):
-            if abs(a[r, c]) > big:
-                big = abs(a[r, c])
-                best = r
-        piv[c] = best
-        if a[best, c] == 0.0:
-            return False
-        if best != c:
-            for q in range(3):
-                tmp = a[c, q]
-                a[c, q] = a[best, q]
-                a[best, q] = tmp
-        inv = 1.0 / a[c, c]
-        for r in range(c + 1, 3):
-            a[r, c] *= inv
-            f = a[r, c]
-            for q in range(c + 1, 3):
-                a[r, q] -= f * a[c, q]
-    return True
+def _factor3(a00, a01, a02, a10, a11, a12, a20, a21, a22):
+    """LU of a 3x3 block with partial pivoting (rows swapped whole, LAPACK's dgetf2: the
+    pivot is the first of the largest magnitudes in its column; multipliers below the
+    diagonal). Returns (ok, p0, p1, the 9 factored entries); ok False if a pivot is 0."""
+    # column 0
+    p0 = 0
+    big = abs(a00)
+    if abs(a10) > big:
+        big = abs(a10)
+        p0 = 1
+    if abs(a20) > big:
+        p0 = 2
+    if p0 == 1:
+        a00, a01, a02, a10, a11, a12 = a10, a11, a12, a00, a01, a02
+    elif p0 == 2:
+        a00, a01, a02, a20, a21, a22 = a20, a21, a22, a00, a01, a02
+    if a00 == 0.0:
+        return False, p0, 1, a00, a01, a02, a10, a11, a12, a20, a21, a22
+    inv = 1.0 / a00
+    a10 *= inv
+    a11 -= a10 * a01
+    a12 -= a10 * a02
+    a20 *= inv
+    a21 -= a20 * a01
+    a22 -= a20 * a02
+    # column 1
+    p1 = 1
+    if abs(a21) > abs(a11):
+        p1 = 2
+        a10, a11, a12, a20, a21, a22 = a20, a21, a22, a10, a11, a12
+    if a11 == 0.0:
+        return False, p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22
+    a21 *= 1.0 / a11
+    a22 -= a21 * a12
+    return a22 != 0.0, p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22
 
 
 @inlined
-def _solve3(a, piv, b):
-    """Solve with a block factorised by :func:`_factor3`, ``b`` (3,) in place."""
-    for c in range(3):
-        p = piv[c]
-        if p != c:
-            tmp = b[c]
-            b[c] = b[p]
-            b[p] = tmp
-    for r in range(1, 3):
-        for q in range(r):
-            b[r] -= a[r, q] * b[q]
-    for r in range(2, -1, -1):
-        for q in range(r + 1, 3):
-            b[r] -= a[r, q] * b[q]
-        b[r] /= a[r, r]
+def _solve3(p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22, b0, b1, b2):
+    """Solve with a block factorised by :func:`_factor3` (pivots p0, p1): the row swaps,
+    forward substitution with the unit lower factor, back substitution dividing by the
+    pivots. Returns the solution's three entries."""
+    if p0 == 1:
+        b0, b1 = b1, b0
+    elif p0 == 2:
+        b0, b2 = b2, b0
+    if p1 == 2:
+        b1, b2 = b2, b1
+    b1 -= a10 * b0
+    b2 -= a20 * b0
+    b2 -= a21 * b1
+    b2 /= a22
+    b1 -= a12 * b2
+    b1 /= a11
+    b0 -= a01 * b1
+    b0 -= a02 * b2
+    b0 /= a00
+    return b0, b1, b2
 
 
 @kernel
@@ -69,26 +90,48 @@ def factor(diag, upper, lower, lu, piv, w):
     (``diag`` (n, 3, 3), ``upper``/``lower`` (n-1, 3, 3)) into ``lu`` (n-2, 3, 3), ``piv``
     (n-2, 3) and ``w`` (n-2, 3, 3). Returns False if a pivot is zero (J singular)."""
     m = len(diag) - 2
-    col = np.empty(3)
+    # W of the block before (zero before the first: D'_0 = D_0 exactly, see below)
+    w00 = w01 = w02 = w10 = w11 = w12 = w20 = w21 = w22 = 0.0
     for i in range(m):
-        for p in range(3):
-            for q in range(3):
-                lu[i, p, q] = diag[i + 1, p, q]
+        d = diag[i + 1]
+        a00, a01, a02 = d[0, 0], d[0, 1], d[0, 2]
+        a10, a11, a12 = d[1, 0], d[1, 1], d[1, 2]
+        a20, a21, a22 = d[2, 0], d[2, 1], d[2, 2]
         if i > 0:
-            for p in range(3):
-                for q in range(3):
-                    lu[i, p, q] -= (lower[i, p, 0] * w[i - 1, 0, q]
-                                    + lower[i, p, 1] * w[i - 1, 1, q]
-                                    + lower[i, p, 2] * w[i - 1, 2, q])
-        if not _factor3(lu[i], piv[i]):
+            lo = lower[i]
+            l0, l1, l2 = lo[0, 0], lo[0, 1], lo[0, 2]
+            a00 -= (l0 * w00 + l1 * w10) + l2 * w20
+            a01 -= (l0 * w01 + l1 * w11) + l2 * w21
+            a02 -= (l0 * w02 + l1 * w12) + l2 * w22
+            l0, l1, l2 = lo[1, 0], lo[1, 1], lo[1, 2]
+            a10 -= (l0 * w00 + l1 * w10) + l2 * w20
+            a11 -= (l0 * w01 + l1 * w11) + l2 * w21
+            a12 -= (l0 * w02 + l1 * w12) + l2 * w22
+            l0, l1, l2 = lo[2, 0], lo[2, 1], lo[2, 2]
+            a20 -= (l0 * w00 + l1 * w10) + l2 * w20
+            a21 -= (l0 * w01 + l1 * w11) + l2 * w21
+            a22 -= (l0 * w02 + l1 * w12) + l2 * w22
+        ok, p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22 = _factor3(
+            a00, a01, a02, a10, a11, a12, a20, a21, a22)
+        f = lu[i]
+        f[0, 0], f[0, 1], f[0, 2] = a00, a01, a02
+        f[1, 0], f[1, 1], f[1, 2] = a10, a11, a12
+        f[2, 0], f[2, 1], f[2, 2] = a20, a21, a22
+        piv[i, 0], piv[i, 1], piv[i, 2] = p0, p1, 2
+        if not ok:
             return False
         if i < m - 1:
-            for q in range(3):
-                for p in range(3):
-                    col[p] = upper[i + 1, p, q]
-                _solve3(lu[i], piv[i], col)
-                for p in range(3):
-                    w[i, p, q] = col[p]
+            u = upper[i + 1]
+            w00, w10, w20 = _solve3(p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22,
+                                    u[0, 0], u[1, 0], u[2, 0])
+            w01, w11, w21 = _solve3(p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22,
+                                    u[0, 1], u[1, 1], u[2, 1])
+            w02, w12, w22 = _solve3(p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22,
+                                    u[0, 2], u[1, 2], u[2, 2])
+            g = w[i]
+            g[0, 0], g[0, 1], g[0, 2] = w00, w01, w02
+            g[1, 0], g[1, 1], g[1, 2] = w10, w11, w12
+            g[2, 0], g[2, 1], g[2, 2] = w20, w21, w22
     return True
 
 
@@ -96,18 +139,21 @@ def factor(diag, upper, lower, lu, piv, w):
 def solve(lower, lu, piv, w, rhs, x):
     """``x = J^-1 rhs`` for rhs (n-2, 3) with the factors of :func:`factor`."""
     m = len(rhs)
-    b = np.empty(3)
+    x0 = x1 = x2 = 0.0
     for i in range(m):
-        for p in range(3):
-            b[p] = rhs[i, p]
+        b0, b1, b2 = rhs[i, 0], rhs[i, 1], rhs[i, 2]
         if i > 0:
-            for p in range(3):
-                b[p] -= (lower[i, p, 0] * x[i - 1, 0] + lower[i, p, 1] * x[i - 1, 1]
-                         + lower[i, p, 2] * x[i - 1, 2])
-        _solve3(lu[i], piv[i], b)
-        for p in range(3):
-            x[i, p] = b[p]
+            lo = lower[i]
+            b0 -= (lo[0, 0] * x0 + lo[0, 1] * x1) + lo[0, 2] * x2
+            b1 -= (lo[1, 0] * x0 + lo[1, 1] * x1) + lo[1, 2] * x2
+            b2 -= (lo[2, 0] * x0 + lo[2, 1] * x1) + lo[2, 2] * x2
+        f = lu[i]
+        x0, x1, x2 = _solve3(piv[i, 0], piv[i, 1], f[0, 0], f[0, 1], f[0, 2], f[1, 0],
+                             f[1, 1], f[1, 2], f[2, 0], f[2, 1], f[2, 2], b0, b1, b2)
+        x[i, 0], x[i, 1], x[i, 2] = x0, x1, x2
     for i in range(m - 2, -1, -1):
-        for p in range(3):
-            x[i, p] -= (w[i, p, 0] * x[i + 1, 0] + w[i, p, 1] * x[i + 1, 1]
-                        + w[i, p, 2] * x[i + 1, 2])
+        g = w[i]
+        x0 = x[i, 0] - ((g[0, 0] * x[i + 1, 0] + g[0, 1] * x[i + 1, 1]) + g[0, 2] * x[i + 1, 2])
+        x1 = x[i, 1] - ((g[1, 0] * x[i + 1, 0] + g[1, 1] * x[i + 1, 1]) + g[1, 2] * x[i + 1, 2])
+        x2 = x[i, 2] - ((g[2, 0] * x[i + 1, 0] + g[2, 1] * x[i + 1, 1]) + g[2, 2] * x[i + 1, 2])
+        x[i, 0], x[i, 1], x[i, 2] = x0, x1, x2
