@@ -205,6 +205,17 @@ def _copy3(source, target):
                 target[i, p, q] = source[i, p, q]
 
 
+#: Rows of the per-segment coefficients (``coef`` (N_COEF, n_seg)) that
+#: :func:`dynamic_loads_into` leaves for :func:`dynamic_jacobian_into`: the tension's
+#: axial and geometric stiffness and its damping, the drag's normal coefficient, relative
+#: normal speed (and its safe divisor), normal velocity and tangential coefficient, the
+#: sliders' tangential and normal stiffness, whether the normal one slides, and the
+#: sliding direction.
+(C_AXIAL, C_GEO, C_DAMP, C_CN, C_SPEED, C_SAFE, C_VN, _, _, C_CT, C_KT, C_KN, C_SLIDING,
+ C_RADIAL, _, _) = range(16)
+N_COEF = 16
+
+
 @kernel
 def dynamic_loads(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
                   delta, length, tau, fraction, strength, dstrength,
@@ -215,14 +226,16 @@ def dynamic_loads(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
     the nodal force of the tension, weight, drag, soil and seabed; ``force`` their total;
     dF/dy in ``jy_*``, dF/dv in ``jv_*``; ``mass`` (n_nodes, 3, 3); ``soil1`` the
     return-mapped segment soil forces (the slider state, zero without soil).
-    (:func:`dynamic_loads_into` with its scratch arrays allocated here; the lower blocks
-    are copies of the upper ones.)
+    (:func:`dynamic_loads_into` and :func:`dynamic_jacobian_into` with their scratch
+    arrays allocated here; the lower blocks are copies of the upper ones.)
     """
     n = len(y)
+    coef, vecs = np.empty((N_COEF, n - 1)), np.empty((3, n - 1, 3))
+    blocks, bed = np.empty((5, n - 1, 3, 3)), np.empty((n, 3))
     dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel, delta, length, tau,
-                       fraction, strength, dstrength, tension, effect, force, jy_d, jy_u,
-                       jv_d, jv_u, mass, soil1, np.empty((n, 3, 3)), np.empty((n, 3, 3)),
-                       np.empty((4, 3, 3)), np.empty((5, 3)))
+                       fraction, strength, dstrength, tension, effect, force, mass, soil1,
+                       coef, vecs, blocks[4], bed)
+    dynamic_jacobian_into(par, tau, coef, bed, blocks, jy_d, jy_u, jv_d, jv_u)
     _copy3(jy_u, jy_l)
     _copy3(jv_u, jv_l)
 
@@ -230,45 +243,31 @@ def dynamic_loads(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
 @kernel
 def dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
                        delta, length, tau, fraction, strength, dstrength,
-                       tension, effect, force, jy_d, jy_u, jv_d, jv_u, mass, soil1,
-                       tmp, tmp_soil, s33, s3):
-    """:func:`dynamic_loads` with its scratch arrays given (a Newton step allocates
-    nothing): ``tmp``, ``tmp_soil`` (n_nodes, 3, 3), ``s33`` (4, 3, 3), ``s3`` (5, 3).
+                       tension, effect, force, mass, soil1, coef, vecs, mblk, bed):
+    """The loads of :func:`dynamic_loads` without their Jacobians, in given arrays (a
+    Newton step allocates nothing), and what :func:`dynamic_jacobian_into` needs for the
+    Jacobians at the same point: ``coef`` (N_COEF, n_seg), ``bed`` (n_nodes, 3) (the
+    seabed's dF/dy, dF/dv and whether the node touches); scratch ``vecs`` (3, n_seg, 3)
+    and ``mblk`` (n_seg, 3, 3).
 
-    dF/dy and dF/dv are symmetric (every segment adds symmetric blocks, the same to the
-    upper and the lower one): only their diagonal and upper blocks are written. One pass
-    over the segments adds each one's tension, drag, added mass and soil, in the order
-    (and so with the sums) of an effect-by-effect assembly.
+    A pass over the segments computes each one's tension, drag, added mass and soil
+    force; a pass over the nodes then sums each node's share once, in the order (and so
+    with the sums, bit for bit) of an effect-by-effect assembly into zeroed arrays: the
+    segment before the node, then the segment after it.
     """
     n_seg = len(length)
     n = n_seg + 1
     geometry(y, delta, length, tau)
     embedment(y, seg, par, fraction, strength, dstrength)
-    zero3(effect)
-    zero3(jy_d)
-    zero3(jy_u)
-    zero3(jv_d)
-    zero3(jv_u)
-    zero3(mass)
-    zero2(soil1)
     damped = par[DAMPED] != 0.0
     rho = par[RHO]
     has_soil = par[HAS_SOIL] != 0.0
     has_current = par[HAS_CURRENT] != 0.0
     has_cat = par[HAS_CAT] != 0.0
-    zero3(tmp)
-    if has_soil:
-        zero3(tmp_soil)
-    k, kt, tt, pr = s33[0], s33[1], s33[2], s33[3]
-    u, vn, w, tn, sg = s3[0], s3[1], s3[2], s3[3], s3[4]
-    for p in range(3):
-        u[p] = 0.0
     slip = par[SLIP]
+    u0 = u1 = u2 = 0.0
     for j in range(n_seg):
-        for p in range(3):
-            for q in range(3):
-                tt[p, q] = tau[j, p] * tau[j, q]
-                pr[p, q] = (1.0 if p == q else 0.0) - tt[p, q]
+        t0, t1, t2 = tau[j, 0], tau[j, 1], tau[j, 2]
         # tension (Eq. 2-3, 15-17): its nodal forces and K = axial tau tau^T + (T/l) pr
         ln, ea, c = seg[j, L], seg[j, EA], seg[j, DAMP]
         strain = length[j] / ln - 1.0
@@ -277,7 +276,7 @@ def dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
         onset = 0.0
         if damped:
             rate = dot3(v[j + 1, 0] - v[j, 0], v[j + 1, 1] - v[j, 1], v[j + 1, 2] - v[j, 2],
-                        tau[j, 0], tau[j, 1], tau[j, 2]) / ln
+                        t0, t1, t2) / ln
             onset = min(max(strain / TENSION_ONSET, 0.0), 1.0)
             t = max(t + c * rate * onset, 0.0)
         tension[j] = t
@@ -286,101 +285,189 @@ def dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
         axial = (ea if active else 0.0) / ln
         if damped:
             axial += (c * rate / TENSION_ONSET if fading else 0.0) / ln
-        geo = t / length[j]
-        for p in range(3):
-            for q in range(3):
-                k[p, q] = axial * tt[p, q] + geo * pr[p, q]
-        add_spring_upper(jy_d, jy_u, j, k)
-        for p in range(3):
-            effect[0, j, p] += t * tau[j, p]
-            effect[0, j + 1, p] -= t * tau[j, p]
-        if damped:
-            cc = (onset if active else 0.0) * c / ln
-            for p in range(3):
-                for q in range(3):
-                    k[p, q] = cc * tt[p, q]
-            add_spring_upper(jv_d, jv_u, j, k)
+            coef[C_DAMP, j] = (onset if active else 0.0) * c / ln
+        coef[C_AXIAL, j] = axial
+        coef[C_GEO, j] = t / length[j]
+        vecs[0, j, 0], vecs[0, j, 1], vecs[0, j, 2] = t * t0, t * t1, t * t2
         # drag (Eq. 5) and added mass (Eq. 7)
         wet = 1.0 - fraction[j]
         if has_current:
-            _current(cz, cvel, 0.5 * (y[j, 2] + y[j + 1, 2]), u)
-        for p in range(3):
-            w[p] = u[p] - 0.5 * (v[j, p] + v[j + 1, p])
-        vt = dot3(w[0], w[1], w[2], tau[j, 0], tau[j, 1], tau[j, 2])
-        for p in range(3):
-            vn[p] = w[p] - vt * tau[j, p]
-        speed = math.sqrt(dot3(vn[0], vn[1], vn[2], vn[0], vn[1], vn[2]))
+            zm = 0.5 * (y[j, 2] + y[j + 1, 2])     # the current there (as _current)
+            u0 = np.interp(zm, cz, cvel[:, 0])
+            u1 = np.interp(zm, cz, cvel[:, 1])
+            u2 = np.interp(zm, cz, cvel[:, 2])
+        w0 = u0 - 0.5 * (v[j, 0] + v[j + 1, 0])
+        w1 = u1 - 0.5 * (v[j, 1] + v[j + 1, 1])
+        w2 = u2 - 0.5 * (v[j, 2] + v[j + 1, 2])
+        vt = dot3(w0, w1, w2, t0, t1, t2)
+        n0, n1, n2 = w0 - vt * t0, w1 - vt * t1, w2 - vt * t2
+        speed = math.sqrt(dot3(n0, n1, n2, n0, n1, n2))
         q_ = 0.5 * rho * seg[j, DIAM] * seg[j, L] * wet
         cn, ct = q_ * seg[j, CDN], q_ * seg[j, CDT]
-        safe = speed if speed > 0 else 1.0
         avt = abs(vt)
-        for p in range(3):
-            f = (cn * speed) * vn[p] + (ct * avt * vt) * tau[j, p]
-            effect[2, j, p] += 0.5 * f
-            effect[2, j + 1, p] += 0.5 * f
+        a_n, a_t = cn * speed, ct * avt * vt
+        vecs[1, j, 0] = 0.5 * (a_n * n0 + a_t * t0)
+        vecs[1, j, 1] = 0.5 * (a_n * n1 + a_t * t1)
+        vecs[1, j, 2] = 0.5 * (a_n * n2 + a_t * t2)
+        coef[C_CN, j], coef[C_SPEED, j] = cn, speed
+        coef[C_SAFE, j] = speed if speed > 0 else 1.0
+        coef[C_VN, j], coef[C_VN + 1, j], coef[C_VN + 2, j] = n0, n1, n2
+        coef[C_CT, j] = 2.0 * ct * avt
         half_vol = 0.5 * rho * np.pi * seg[j, DIAM] ** 2 / 4.0 * seg[j, L] * wet
         an, at = half_vol * seg[j, CAN], half_vol * seg[j, CAT]
         for p in range(3):
             for q in range(3):
-                d = -0.25 * (cn * (speed * pr[p, q] + vn[p] * vn[q] / safe)
-                             + (2.0 * ct * avt) * tt[p, q])
-                tmp[j, p, q] += d
-                tmp[j + 1, p, q] += d
-                jv_u[j, p, q] += d
-                m = an * pr[p, q]
+                tt = tau[j, p] * tau[j, q]
+                m = an * ((1.0 if p == q else 0.0) - tt)
                 if has_cat:
-                    m += at * tt[p, q]
-                mass[j, p, q] += m
-                mass[j + 1, p, q] += m
+                    m += at * tt
+                mblk[j, p, q] = m
         if not has_soil:
             continue
         # elastic-perfectly-plastic sliders (Eq. 30-31)
         cap_t = par[E_T] * seg[j, DIAM] * strength[j]
         cap_n = par[E_N] * par[NC_DYNAMIC] * seg[j, DIAM] * strength[j]
         k_t, k_n = cap_t / slip, cap_n / slip
-        for p in range(3):
-            sg[p] = soil0[j, p] - k_t * mid_disp[j, p]
-            w[p] = soil0[j, p] - k_n * mid_disp[j, p]
-        trial_t = dot3(sg[0], sg[1], sg[2], tau[j, 0], tau[j, 1], tau[j, 2])
-        for p in range(3):
-            tn[p] = dot3(pr[p, 0], pr[p, 1], pr[p, 2], w[0], w[1], w[2])
+        d0, d1, d2 = mid_disp[j, 0], mid_disp[j, 1], mid_disp[j, 2]
+        trial_t = dot3(soil0[j, 0] - k_t * d0, soil0[j, 1] - k_t * d1,
+                       soil0[j, 2] - k_t * d2, t0, t1, t2)
+        r0, r1, r2 = soil0[j, 0] - k_n * d0, soil0[j, 1] - k_n * d1, soil0[j, 2] - k_n * d2
+        # tn = (I - tau tau^T) r, each row summed as dot3
+        tn0 = dot3(1.0 - t0 * t0, 0.0 - t0 * t1, 0.0 - t0 * t2, r0, r1, r2)
+        tn1 = dot3(0.0 - t1 * t0, 1.0 - t1 * t1, 0.0 - t1 * t2, r0, r1, r2)
+        tn2 = dot3(0.0 - t2 * t0, 0.0 - t2 * t1, 1.0 - t2 * t2, r0, r1, r2)
         f_t = min(max(trial_t, -cap_t), cap_t)
-        norm_n = math.sqrt(dot3(tn[0], tn[1], tn[2], tn[0], tn[1], tn[2]))
+        norm_n = math.sqrt(dot3(tn0, tn1, tn2, tn0, tn1, tn2))
         sliding = norm_n > cap_n
         safe = norm_n if norm_n > 0 else 1.0
         scale = cap_n / safe if sliding else 1.0
         stick = 1.0 if abs(trial_t) < cap_t else 0.0
-        for p in range(3):
-            sg[p] = f_t * tau[j, p] + scale * tn[p]
-            soil1[j, p] = sg[p]
-            effect[3, j, p] += 0.5 * sg[p]
-            effect[3, j + 1, p] += 0.5 * sg[p]
-        for p in range(3):
-            for q in range(3):
-                radial = (tn[p] / safe) * (tn[q] / safe) if sliding else 0.0
-                kt[p, q] = 0.5 * (-(stick * k_t) * tt[p, q]
-                                  - (scale * k_n) * (pr[p, q] - radial))
-        # lumped half on each end node (:func:`_add_lumped` with dG/dy_a = dG/dy_b)
-        for p in range(3):
-            for q in range(3):
-                tmp_soil[j, p, q] += 0.5 * kt[p, q]
-                tmp_soil[j + 1, p, q] += 0.5 * kt[p, q]
-                jy_u[j, p, q] += 0.5 * kt[p, q]
-    # weight (Eq. 4)
+        s0, s1, s2 = f_t * t0 + scale * tn0, f_t * t1 + scale * tn1, f_t * t2 + scale * tn2
+        soil1[j, 0], soil1[j, 1], soil1[j, 2] = s0, s1, s2
+        vecs[2, j, 0], vecs[2, j, 1], vecs[2, j, 2] = 0.5 * s0, 0.5 * s1, 0.5 * s2
+        coef[C_KT, j], coef[C_KN, j] = stick * k_t, scale * k_n
+        coef[C_SLIDING, j] = 1.0 if sliding else 0.0
+        if sliding:
+            coef[C_RADIAL, j] = tn0 / safe
+            coef[C_RADIAL + 1, j] = tn1 / safe
+            coef[C_RADIAL + 2, j] = tn2 / safe
+    # every node: the segment before it, then the one after (as sums into zeroed arrays)
+    mud = par[MUDLINE]
     for i in range(n):
-        effect[1, i, 2] = -node[i, WEIGHT]
-    for i in range(n):
+        before, after = i > 0, i < n_seg
         for p in range(3):
+            e0 = e2 = e3 = 0.0
+            if before:
+                e0 = 0.0 - vecs[0, i - 1, p]
+                e2 = 0.0 + vecs[1, i - 1, p]
+                if has_soil:
+                    e3 = 0.0 + vecs[2, i - 1, p]
+            if after:
+                e0 = e0 + vecs[0, i, p]
+                e2 = e2 + vecs[1, i, p]
+                if has_soil:
+                    e3 = e3 + vecs[2, i, p]
+            effect[0, i, p], effect[2, i, p], effect[3, i, p] = e0, e2, e3
+            effect[1, i, p] = 0.0
+            effect[4, i, p] = 0.0
+            for q in range(3):
+                m = 0.0
+                if before:
+                    m = 0.0 + mblk[i - 1, p, q]
+                if after:
+                    m = m + mblk[i, p, q]
+                mass[i, p, q] = m
             mass[i, p, p] += node[i, MASS]
-    _accumulate(jv_d, tmp)
-    if has_soil:
-        _accumulate(jy_d, tmp_soil)
-    else:
-        _seabed(y, v, node, par, True, effect, jy_d, jv_d)
-    for i in range(n):
+        effect[1, i, 2] = -node[i, WEIGHT]
+        bed[i, 2] = 0.0
+        if not has_soil:
+            # penalty contact with a rigid mudline, damped (moorline.forces.seabed)
+            pen = mud - y[i, 2]
+            if pen > 0.0:
+                stiff = par[BED_K] * node[i, AREA]
+                onset = min(max(pen / SEABED_ONSET, 0.0), 1.0)
+                damping = par[BED_C] * node[i, AREA] * onset
+                effect[4, i, 2] = stiff * pen - damping * v[i, 2]
+                dz = -stiff
+                if pen < SEABED_ONSET:
+                    dz = dz + par[BED_C] * node[i, AREA] * v[i, 2] / SEABED_ONSET
+                bed[i, 0], bed[i, 1], bed[i, 2] = dz, -damping, 1.0
         for p in range(3):
             force[i, p] = (((effect[0, i, p] + effect[1, i, p]) + effect[2, i, p])
                            + effect[3, i, p]) + effect[4, i, p]
+    if not has_soil:
+        zero2(soil1)
+
+
+@kernel
+def dynamic_jacobian_into(par, tau, coef, bed, blocks, jy_d, jy_u, jv_d, jv_u):
+    """dF/dy and dF/dv (their diagonal and upper blocks: both are symmetric) at the point
+    of the last :func:`dynamic_loads_into` (its ``tau``, ``coef`` and ``bed``); scratch
+    ``blocks`` (>= 4, n_seg, 3, 3).
+
+    Each segment's blocks: the tension's stiffness K (Eq. 15-17) and damping, the drag's
+    dF/dv (Eq. 5) and the sliders' stiffness (Eq. 30-31, lumped half on each end node);
+    each node then sums its share once, in the order of the effect-by-effect assembly
+    (tension, then the drag into dF/dv and the soil into dF/dy; the seabed last).
+    """
+    n_seg = tau.shape[0]
+    damped = par[DAMPED] != 0.0
+    has_soil = par[HAS_SOIL] != 0.0
+    for j in range(n_seg):
+        axial, geo, cc = coef[C_AXIAL, j], coef[C_GEO, j], coef[C_DAMP, j]
+        cn, speed, safe, c2 = coef[C_CN, j], coef[C_SPEED, j], coef[C_SAFE, j], coef[C_CT, j]
+        k_t, k_n = coef[C_KT, j], coef[C_KN, j]
+        sliding = coef[C_SLIDING, j] != 0.0
+        for p in range(3):
+            vp = coef[C_VN + p, j]
+            for q in range(3):
+                tt = tau[j, p] * tau[j, q]
+                pr = (1.0 if p == q else 0.0) - tt
+                ky = axial * tt + geo * pr
+                d = -0.25 * (cn * (speed * pr + vp * coef[C_VN + q, j] / safe) + c2 * tt)
+                blocks[0, j, p, q] = ky
+                blocks[2, j, p, q] = d
+                if damped:
+                    kv = cc * tt
+                    blocks[1, j, p, q] = kv
+                    d = (0.0 + kv) + d
+                else:
+                    d = 0.0 + d
+                jv_u[j, p, q] = d
+                ky = 0.0 + ky
+                if has_soil:
+                    radial = (coef[C_RADIAL + p, j] * coef[C_RADIAL + q, j] if sliding
+                              else 0.0)
+                    hk = 0.5 * (0.5 * (-k_t * tt - k_n * (pr - radial)))
+                    blocks[3, j, p, q] = hk
+                    ky = ky + hk
+                jy_u[j, p, q] = ky
+    for i in range(n_seg + 1):
+        before, after = i > 0, i < n_seg
+        for p in range(3):
+            for q in range(3):
+                ky = kv = d = hk = 0.0
+                if before:
+                    ky = 0.0 - blocks[0, i - 1, p, q]
+                    d = 0.0 + blocks[2, i - 1, p, q]
+                    if damped:
+                        kv = 0.0 - blocks[1, i - 1, p, q]
+                    if has_soil:
+                        hk = 0.0 + blocks[3, i - 1, p, q]
+                if after:
+                    ky = ky - blocks[0, i, p, q]
+                    d = d + blocks[2, i, p, q]
+                    if damped:
+                        kv = kv - blocks[1, i, p, q]
+                    if has_soil:
+                        hk = hk + blocks[3, i, p, q]
+                if has_soil:
+                    ky = ky + hk
+                jy_d[i, p, q] = ky
+                jv_d[i, p, q] = kv + d
+        if bed[i, 2] != 0.0:
+            jy_d[i, 2, 2] += bed[i, 0]
+            jv_d[i, 2, 2] += bed[i, 1]
 
 
 @kernel

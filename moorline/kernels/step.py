@@ -15,7 +15,8 @@ from ..dynamics.step import STATE_PASSES
 from ..newton import MIN_DAMPING, REVERSAL_COSINE
 from .jit import inlined, kernel
 from .layout import EA, HAS_SOIL, HEAVIEST, L
-from .loads import add_spring_upper, dot3, dynamic_loads_into, zero2, zero3
+from .loads import (N_COEF, add_spring_upper, dot3, dynamic_jacobian_into, dynamic_loads_into,
+                    zero2, zero3)
 from .lu import factor, solve
 
 # status codes of newton_step
@@ -76,7 +77,7 @@ def _capped(step, max_step):
 
 
 #: Workspace of a step (:func:`workspace`): how many arrays of each shape it stacks.
-N_W33N, N_W33S, N_W3N, N_W3S = 8, 7, 24, 6
+N_W33N, N_W33S, N_W3N, N_W3S, N_W1S = 8, 12, 25, 9, 2 + N_COEF
 
 
 @kernel
@@ -87,7 +88,7 @@ def workspace(n):
     n_seg = n - 1
     m1 = max(n - 2, 1)
     return (np.empty((N_W33N, n, 3, 3)), np.empty((N_W33S, n_seg, 3, 3)),
-            np.empty((N_W3N, n, 3)), np.empty((N_W3S, n_seg, 3)), np.empty((2, n_seg)),
+            np.empty((N_W3N, n, 3)), np.empty((N_W3S, n_seg, 3)), np.empty((N_W1S, n_seg)),
             np.empty((n_seg, 2)), np.empty((m1, 3), dtype=np.int64),
             np.empty((2, n_seg), dtype=np.bool_), np.empty((5, 3, 3)), np.empty((5, 3)))
 
@@ -210,9 +211,9 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
     # workspace views
     # (the Newton matrix is symmetric: its lower blocks are the upper ones, see
     # dynamic_loads_into)
-    jy_d, jv_d, mass, j_d, s_d, c_d, tmp, tmp_soil = (w33n[0], w33n[1], w33n[2], w33n[3],
-                                                      w33n[4], w33n[5], w33n[6], w33n[7])
+    jy_d, jv_d, mass, j_d, s_d, c_d = w33n[0], w33n[1], w33n[2], w33n[3], w33n[4], w33n[5]
     jy_u, jv_u, j_u, s_u, c_u = w33s[0], w33s[1], w33s[2], w33s[3], w33s[4]
+    blocks, mblk, vecs, coef, bed = w33s[7:11], w33s[11], w3s[6:9], w1s[2:], w3n[24]
     lu, w = w33s[5][:m1], w33s[6][:m1]
     effect = w3n[0:5]
     force, change, y_g, v_g, a_g = w3n[5], w3n[6], w3n[7], w3n[8], w3n[9]
@@ -254,8 +255,7 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
             _evaluate(y_it, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f,
                       gamma, wf, wm, fairlead, seg, node, par, cz, cvel, a1, v1, y_g, v_g,
                       a_g, mid_disp, delta, length, tau, fraction, strength, dstrength,
-                      tension, effect, force, jy_d, jy_u, jv_d, jv_u, mass, soil1, res,
-                      tmp, tmp_soil, s33, s3)
+                      tension, effect, force, mass, soil1, res, coef, vecs, mblk, bed)
             evaluations += 1
             need_eval = False
         res_max = _largest(res) if m > 0 else 0.0
@@ -264,7 +264,9 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
             break
         if iteration == max_it or not math.isfinite(res_max):
             break
-        # Newton matrix
+        # Newton matrix (the Jacobians of the last evaluation, built only now: the
+        # evaluation that converges needs none)
+        dynamic_jacobian_into(par, tau, coef, bed, blocks, jy_d, jy_u, jv_d, jv_u)
         cv = wf * c_v
         cm = wm * c_a
         for i in range(n):
@@ -297,8 +299,8 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
                 _evaluate(y_it, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f,
                           gamma, wf, wm, fairlead, seg, node, par, cz, cvel, a1, v1, y_g,
                           v_g, a_g, mid_disp, delta, length, tau, fraction, strength,
-                          dstrength, tension, effect, force, jy_d, jy_u, jv_d, jv_u, mass,
-                          soil1, res, tmp, tmp_soil, s33, s3)
+                          dstrength, tension, effect, force, mass, soil1, res, coef, vecs,
+                          mblk, bed)
                 evaluations += 1
                 for i in range(m):
                     for p in range(3):
@@ -388,7 +390,7 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
                 mid_disp[j, p] = 0.5 * (y1[j, p] + y1[j + 1, p]) - mid0[j, p]
         dynamic_loads_into(y1, v1, soil0, mid_disp, seg, node, par, cz, cvel, delta,
                            length, tau, fraction, strength, dstrength, tension, effect, force,
-                           jy_d, jy_u, jv_d, jv_u, mass, soil1, tmp, tmp_soil, s33, s3)
+                           mass, soil1, coef, vecs, mblk, bed)
         evaluations += 1
     if not has_soil:
         for j in range(n_seg):
@@ -404,9 +406,11 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
 @kernel
 def _evaluate(y1, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f, gamma, wf, wm,
               fairlead, seg, node, par, cz, cvel, a1, v1, y_g, v_g, a_g, mid_disp, delta,
-              length, tau, fraction, strength, dstrength, tension, effect, force, jy_d, jy_u,
-              jv_d, jv_u, mass, soil1, res, tmp, tmp_soil, s33, s3):
-    """The step's residual at end positions y1 (dynamics.step._StepProblem.evaluate)."""
+              length, tau, fraction, strength, dstrength, tension, effect, force, mass, soil1,
+              res, coef, vecs, mblk, bed):
+    """The step's residual at end positions y1 (dynamics.step._StepProblem.evaluate), the
+    loads without their Jacobians (:func:`dynamic_jacobian_into` builds them from
+    ``coef`` and ``bed`` where the iteration goes on)."""
     n = y1.shape[0]
     for i in range(n):
         for p in range(3):
@@ -430,8 +434,8 @@ def _evaluate(y1, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f, gamm
         for p in range(3):
             mid_disp[j, p] = 0.5 * (y_g[j, p] + y_g[j + 1, p]) - mid0[j, p]
     dynamic_loads_into(y_g, v_g, soil0, mid_disp, seg, node, par, cz, cvel, delta, length,
-                       tau, fraction, strength, dstrength, tension, effect, force, jy_d, jy_u,
-                       jv_d, jv_u, mass, soil1, tmp, tmp_soil, s33, s3)
+                       tau, fraction, strength, dstrength, tension, effect, force, mass, soil1,
+                       coef, vecs, mblk, bed)
     for i in range(n - 2):
         for p in range(3):
             r = i + 1
