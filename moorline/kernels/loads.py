@@ -139,33 +139,27 @@ def _accumulate(total, term):
 
 
 @inlined
-def _current(cz, cvel, z, out):
+def _current(cz, cvel, z):
     """Current velocity at height z by linear interpolation (numpy.interp, Current.at)."""
-    for c in range(3):
-        out[c] = np.interp(z, cz, cvel[:, c])
+    return np.interp(z, cz, cvel[:, 0]), np.interp(z, cz, cvel[:, 1]), \
+        np.interp(z, cz, cvel[:, 2])
 
 
-@kernel
-def _seabed(y, v, node, par, damped, effect, jy_d, jv_d):
-    """Penalty contact with a rigid mudline (:func:`moorline.forces.seabed.seabed_load`),
-    with its damping (fading in over SEABED_ONSET) when ``damped``, ``v`` the velocities."""
-    mud = par[MUDLINE]
-    for i in range(len(y)):
-        pen = mud - y[i, 2]
-        if pen > 0.0:
-            stiff = par[BED_K] * node[i, AREA]
-            if not damped:
-                effect[4, i, 2] = stiff * pen
-                jy_d[i, 2, 2] += -stiff
-                continue
-            onset = min(max(pen / SEABED_ONSET, 0.0), 1.0)
-            damping = par[BED_C] * node[i, AREA] * onset
-            effect[4, i, 2] = stiff * pen - damping * v[i, 2]
-            dz = -stiff
-            if pen < SEABED_ONSET:
-                dz = dz + par[BED_C] * node[i, AREA] * v[i, 2] / SEABED_ONSET
-            jy_d[i, 2, 2] += dz
-            jv_d[i, 2, 2] += -damping
+@inlined
+def _contact(node, par, i, pen, vz, damped):
+    """Penalty contact of node i with a rigid mudline at penetration pen > 0
+    (:func:`moorline.forces.seabed.seabed_load`), with its damping (fading in over
+    SEABED_ONSET) when ``damped``, vz the node's vertical velocity: the vertical force,
+    its dF/dz and dF/dvz."""
+    stiff = par[BED_K] * node[i, AREA]
+    if not damped:
+        return stiff * pen, -stiff, 0.0
+    onset = min(max(pen / SEABED_ONSET, 0.0), 1.0)
+    damping = par[BED_C] * node[i, AREA] * onset
+    dz = -stiff
+    if pen < SEABED_ONSET:
+        dz = dz + par[BED_C] * node[i, AREA] * vz / SEABED_ONSET
+    return stiff * pen - damping * vz, dz, -damping
 
 
 @inlined
@@ -292,10 +286,7 @@ def dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
         # drag (Eq. 5) and added mass (Eq. 7)
         wet = 1.0 - fraction[j]
         if has_current:
-            zm = 0.5 * (y[j, 2] + y[j + 1, 2])     # the current there (as _current)
-            u0 = np.interp(zm, cz, cvel[:, 0])
-            u1 = np.interp(zm, cz, cvel[:, 1])
-            u2 = np.interp(zm, cz, cvel[:, 2])
+            u0, u1, u2 = _current(cz, cvel, 0.5 * (y[j, 2] + y[j + 1, 2]))
         w0 = u0 - 0.5 * (v[j, 0] + v[j + 1, 0])
         w1 = u1 - 0.5 * (v[j, 1] + v[j + 1, 1])
         w2 = u2 - 0.5 * (v[j, 2] + v[j + 1, 2])
@@ -384,14 +375,9 @@ def dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
             # penalty contact with a rigid mudline, damped (moorline.forces.seabed)
             pen = mud - y[i, 2]
             if pen > 0.0:
-                stiff = par[BED_K] * node[i, AREA]
-                onset = min(max(pen / SEABED_ONSET, 0.0), 1.0)
-                damping = par[BED_C] * node[i, AREA] * onset
-                effect[4, i, 2] = stiff * pen - damping * v[i, 2]
-                dz = -stiff
-                if pen < SEABED_ONSET:
-                    dz = dz + par[BED_C] * node[i, AREA] * v[i, 2] / SEABED_ONSET
-                bed[i, 0], bed[i, 1], bed[i, 2] = dz, -damping, 1.0
+                effect[4, i, 2], bed[i, 0], bed[i, 1] = _contact(node, par, i, pen, v[i, 2],
+                                                                 True)
+                bed[i, 2] = 1.0
         for p in range(3):
             force[i, p] = (((effect[0, i, p] + effect[1, i, p]) + effect[2, i, p])
                            + effect[3, i, p]) + effect[4, i, p]
@@ -514,7 +500,7 @@ def static_loads(y, seg, node, par, cz, cvel, delta, length, tau, fraction, stre
     if par[HAS_CURRENT] != 0.0:
         rho = par[RHO]
         for j in range(n_seg):
-            _current(cz, cvel, 0.5 * (y[j, 2] + y[j + 1, 2]), u)
+            u[0], u[1], u[2] = _current(cz, cvel, 0.5 * (y[j, 2] + y[j + 1, 2]))
             vt = dot3(u[0], u[1], u[2], tau[j, 0], tau[j, 1], tau[j, 2])
             for p in range(3):
                 vn[p] = u[p] - vt * tau[j, p]
@@ -577,7 +563,12 @@ def static_loads(y, seg, node, par, cz, cvel, delta, length, tau, fraction, stre
             _add_lumped(tmp, j_u, j_l, j, ka, k)
         _accumulate(j_d, tmp)
     else:
-        _seabed(y, y, node, par, False, effect, j_d, j_d)
+        mud = par[MUDLINE]
+        for i in range(n):
+            pen = mud - y[i, 2]
+            if pen > 0.0:
+                effect[4, i, 2], dz, _ = _contact(node, par, i, pen, 0.0, False)
+                j_d[i, 2, 2] += dz
     for i in range(n):
         for p in range(3):
             force[i, p] = (((effect[0, i, p] + effect[1, i, p]) + effect[3, i, p])
