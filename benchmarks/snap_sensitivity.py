@@ -12,10 +12,13 @@ ensemble (its mean and standard deviation). Measured so (README "Performance"):
   several percent below, growing as dt shrinks;
 - the same line with a structural damping ratio of 0.5 (MoorDyn's BA = -0.5 per section):
   no spread at 0.25 ms, the trough settled;
-- the slack chain of tests/data without axial damping, in moorline and in MoorDyn.
+- the slack chain of tests/data without axial damping, in moorline and in MoorDyn;
+- the slack chain as in tests/data (damping ratio 0.5, the work-precision deck): a spread
+  of the snap peak of about 1 % at 0.3125 ms and a lower, wider one at 1 ms, and the
+  error-controlled runs at rtol 1e-2 (a draw from the same kind of spread, not the peak).
 
-Run: python benchmarks/snap_sensitivity.py [--only caseA,caseA-damped,slack0] [--n 8]
-[--no-moordyn]  (about 10 minutes on one core).
+Run: python benchmarks/snap_sensitivity.py [--only caseA,caseA-damped,slack0,slack]
+[--n 8] [--eps 1e-14] [--no-moordyn]  (about 15 minutes on one core).
 """
 from __future__ import annotations
 
@@ -43,7 +46,10 @@ DATA = ROOT / "tests" / "data"
 #: name -> (fixed steps [s] to run)
 STEPS = {"caseA": (0.001, 0.0005, 0.00025, 0.000125),
          "caseA-damped": (0.0005, 0.00025),
-         "slack0": (0.000625, 0.0003125)}
+         "slack0": (0.000625, 0.0003125),
+         "slack": (0.001, 0.0003125)}
+#: relative tolerances of the error-controlled ensembles (the damped slack chain)
+RTOLS = {"slack": (1e-2,)}
 MOORDYN_STEPS = (0.0005, 0.00025)
 
 
@@ -56,9 +62,14 @@ def undamped_slack_deck(folder: Path) -> Path:
     return path
 
 
-def extremes(line, motion: Surge, periods: int, dt: float, path: str) -> tuple[float, float]:
+def extremes(line, motion: Surge, periods: int, dt: float, path: str,
+             rtol: float | None = None) -> tuple[float, float]:
+    """Max and min fairlead tension of the last period, fixed steps ``dt`` [s] or (with
+    ``rtol``) error-controlled ones."""
+    solver = (SolverOptions(dt_max=dt, adaptive=False) if rtol is None
+              else SolverOptions(adaptive=True, rtol=rtol))
     case = LoadCase(line=line, motion=motion, duration=periods * motion.period, output_dt=0.05,
-                    solver=SolverOptions(dt_max=dt, adaptive=False), fairlead_path=path)
+                    solver=solver, fairlead_path=path)
     stats = run_case(case).statistics["fairlead_tension"]
     return stats["max"], stats["min"]
 
@@ -86,7 +97,8 @@ def main() -> None:
             periods, path = 3, "exact"
             motion = lambda f: Surge(6.0 * f, 10.0)   # noqa: E731
         else:
-            deck_path = undamped_slack_deck(folder)
+            deck_path = undamped_slack_deck(folder) if name == "slack0" else \
+                DATA / "slack-chain-60m.dat"
             line, periods, path = read_moordyn_deck(deck_path).model, 3, "hermite"
             motion = lambda f: Surge(5.0 * f, 10.0, direction=(0.0, 0.0, 1.0))  # noqa: E731
         print(f"\n{name}:")
@@ -94,6 +106,10 @@ def main() -> None:
             values = [extremes(line, motion(1 + k * args.eps), periods, dt, path)
                       for k in range(args.n)]
             report(f"moorline fixed {dt * 1e3:g} ms", values)
+        for rtol in RTOLS.get(name, ()):
+            values = [extremes(line, motion(1 + k * args.eps), periods, 0.0, path, rtol)
+                      for k in range(args.n)]
+            report(f"moorline adaptive rtol {rtol:g}", values)
         if name == "slack0" and not args.no_moordyn:
             deck = read_moordyn_deck(deck_path)
             for dtm in MOORDYN_STEPS:

@@ -182,3 +182,19 @@ def test_compiled_loop_along_a_surge_is_the_python_controllers():
     (ours, stats), (reference, ref_stats) = runs
     assert stats == ref_stats and stats.rejected_steps > 0
     assert np.array_equal(ours, reference)
+
+
+def test_the_warm_up_compiles_the_signature_a_run_takes(case):
+    """kernels.cache.warm compiles (or loads) the loop for the argument types a simulator
+    passes, so that a run (an FMU's first doStep) never compiles it: one signature after
+    adaptive advances along a Hermite and a Surge path."""
+    from moorline.kernels.cache import warm
+    warm()
+    model = case("A")
+    sim = LineSimulator(model, adaptive=True, backend="numba")
+    path = Surge(6.0, 10.0).path(model.fairlead)
+    sim.initialise(path(0.0)[0])
+    sim.advance_path(0.1, path)
+    position, velocity, _ = path(0.2)
+    sim.advance(0.2, position, velocity=velocity)
+    assert len(adaptive.controlled_steps.signatures) == 1

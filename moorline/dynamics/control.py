@@ -26,10 +26,14 @@ and doubled the steps again for no change in the extremes.
 
 What the estimate does not catch (measured, README "Performance"): the snap of a slack
 chain. On the slack chain of tests/data under 5 m heave the snap is taken in 3 ms steps at
-rtol 1e-3 (scaled errors 0.1-0.2) and its peak is 17 % low, where fixed 1 ms steps
-everywhere get it within 2 %: the peak depends on the whole slack phase before it, and
-neither Newmark, other norms, a bound from the taut segments' frequency nor step doubling
-changed that.
+rtol 1e-3 (scaled errors 0.1-0.2) and its peak is 17 % low: the peak depends on the whole
+slack phase before it, and neither Newmark, other norms, a bound from the taut segments'
+frequency, step doubling, a node position estimate, nor event location (a step in which a
+segment goes taut rejected down to 0.5-2 ms) changed that reliably. The peak is itself a
+draw: runs perturbed by 1e-12 spread by 1 % at fixed 0.3125 ms steps and by 4 % at 1 ms.
+
+:func:`controlled_steps` is the loop; :mod:`moorline.kernels.adaptive` is the same loop
+compiled, bit for bit, for the paths it knows.
 """
 from __future__ import annotations
 
