@@ -54,12 +54,25 @@ LINE_CHANNELS = ChannelTable([
 ])
 
 
-def error_control_parameters() -> tuple[Parameter, ...]:
-    """``adaptive`` and ``rtol``: the solver's error-controlled internal steps (issue 15),
-    their defaults the solver's own."""
+def solver_parameters(integrator: str = "the integrator") -> tuple[Parameter, ...]:
+    """The solver's parameters of both FMUs (``integrator``: whose internal steps, in
+    ``dt_max``'s description), their defaults the solver's own (one source of truth):
+    ``dt_max``, ``scheme``, ``rho_inf``, ``newton_tolerance`` and the error control's
+    ``adaptive`` and ``rtol`` (issue 15)."""
     from ..dynamics.control import DEFAULT_RTOL
-    from ..dynamics.simulator import DEFAULT_ADAPTIVE
+    from ..dynamics.simulator import (DEFAULT_ADAPTIVE, DEFAULT_DT_MAX, DEFAULT_RHO_INF,
+                                      DEFAULT_SCHEME)
+    from ..statics import TOLERANCE
+
     return (
+        Parameter("dt_max", float, f"longest internal time step of {integrator}",
+                  float(DEFAULT_DT_MAX), "s"),
+        Parameter("scheme", str, "time integration: newmark (average acceleration) or "
+                  "generalized-alpha", str(DEFAULT_SCHEME)),
+        Parameter("rho_inf", float, "generalized-alpha spectral radius at infinite "
+                  "frequency, in [0, 1] (1: no numerical damping)", float(DEFAULT_RHO_INF)),
+        Parameter("newton_tolerance", float, "Newton convergence: largest nodal residual "
+                  "over the largest segment tension, in (0, 1)", float(TOLERANCE)),
         Parameter("adaptive", bool, "choose the internal steps by local error control "
                   "(rtol; at most dt_max long) instead of equal steps of dt_max",
                   DEFAULT_ADAPTIVE),
@@ -69,23 +82,12 @@ def error_control_parameters() -> tuple[Parameter, ...]:
 
 
 def line_parameters() -> tuple[Parameter, ...]:
-    """The FMU's parameters, their defaults from the solver's own (one source of truth)."""
-    from ..dynamics.simulator import DEFAULT_DT_MAX, DEFAULT_RHO_INF, DEFAULT_SCHEME
-    from ..statics import TOLERANCE
-
+    """The FMU's parameters: the line's config and :func:`solver_parameters`."""
     return (
         Parameter("config", str, "line configuration: a bundled case name (xiong2016-A..D), "
                   "a config file bundled at build time, or a path to a .toml file",
                   "xiong2016-A"),
-        Parameter("dt_max", float, "longest internal time step of the integrator",
-                  float(DEFAULT_DT_MAX), "s"),
-        Parameter("scheme", str, "time integration: newmark (average acceleration) or "
-                  "generalized-alpha", str(DEFAULT_SCHEME)),
-        Parameter("rho_inf", float, "generalized-alpha spectral radius at infinite "
-                  "frequency, in [0, 1] (1: no numerical damping)", float(DEFAULT_RHO_INF)),
-        Parameter("newton_tolerance", float, "Newton convergence: largest nodal residual "
-                  "over the largest segment tension, in (0, 1)", float(TOLERANCE)),
-        *error_control_parameters(),
+        *solver_parameters(),
     )
 
 

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .channels import INPUT, Channel, ChannelTable, Parameter
-from .line import LineEngine, error_control_parameters, simulator_options
+from .line import LineEngine, simulator_options, solver_parameters
 
 #: The pose inputs: name, unit, description.
 POSE = (("x", "m", "surge position of the reference point (global x)"),
@@ -85,23 +85,12 @@ def system_channels(n_lines: int) -> ChannelTable:
 
 
 def system_parameters() -> tuple[Parameter, ...]:
-    """The FMU's parameters, their defaults the solver's own."""
-    from ..dynamics.simulator import DEFAULT_DT_MAX, DEFAULT_RHO_INF, DEFAULT_SCHEME
-    from ..statics import TOLERANCE
-
+    """The FMU's parameters: the system's config and the lines' solver parameters."""
     return (
         Parameter("config", str, "system configuration: a bundled system (oc4-semi, "
                   "oc4-semi-moordyn, xiong2016-3line), a config file bundled at build time, "
                   "or a path to a system .toml or MoorDyn deck", "oc4-semi"),
-        Parameter("dt_max", float, "longest internal time step of each line's integrator",
-                  float(DEFAULT_DT_MAX), "s"),
-        Parameter("scheme", str, "time integration: newmark or generalized-alpha",
-                  str(DEFAULT_SCHEME)),
-        Parameter("rho_inf", float, "generalized-alpha spectral radius at infinite "
-                  "frequency, in [0, 1]", float(DEFAULT_RHO_INF)),
-        Parameter("newton_tolerance", float, "Newton convergence: largest nodal residual "
-                  "over the largest segment tension, in (0, 1)", float(TOLERANCE)),
-        *error_control_parameters(),
+        *solver_parameters("each line's integrator"),
     )
 
 
