@@ -31,19 +31,23 @@ POSE = (("x", "m", "surge position of the reference point (global x)"),
                         "MoorDyn deck)"),
         ("pitch", "rad", "pitch angle"),
         ("yaw", "rad", "yaw angle"))
-#: Per-line outputs: name, unit, description, the line report's attribute and, for a
-#: vector, the component.
+#: Per-line outputs: name, unit, description, the attribute of the line report
+#: (:class:`moorline.system.results.LineReport`; ``result.``: of its line result, which the
+#: report's properties of the same name give, read without them) and, for a vector, the
+#: component.
 LINE_OUTPUTS = (
     ("fairlead_fx", "N", "force of the line on the vessel at its fairlead, global x",
-     "fairlead_force", 0),
-    ("fairlead_fy", "N", "... global y", "fairlead_force", 1),
-    ("fairlead_fz", "N", "... global z", "fairlead_force", 2),
-    ("fairlead_tension", "N", "magnitude of the fairlead force", "fairlead_tension", None),
-    ("anchor_tension", "N", "magnitude of the force on the padeye", "anchor_tension", None),
+     "result.fairlead_force", 0),
+    ("fairlead_fy", "N", "... global y", "result.fairlead_force", 1),
+    ("fairlead_fz", "N", "... global z", "result.fairlead_force", 2),
+    ("fairlead_tension", "N", "magnitude of the fairlead force", "result.fairlead_tension",
+     None),
+    ("anchor_tension", "N", "magnitude of the force on the padeye", "result.anchor_tension",
+     None),
     ("uplift_angle", "rad", "angle of the padeye force above the horizontal",
      "uplift_angle", None),
-    ("tdp_x", "m", "touchdown point, global x", "tdp", 0),
-    ("tdp_y", "m", "touchdown point, global y", "tdp", 1),
+    ("tdp_x", "m", "touchdown point, global x", "result.tdp_position", 0),
+    ("tdp_y", "m", "touchdown point, global y", "result.tdp_position", 1),
 )
 
 
@@ -52,7 +56,7 @@ def _rate_unit(unit: str) -> str:
 
 
 def _line(i: int, attribute: str):
-    """Read ``attribute`` of line i's report."""
+    """Read ``attribute`` (dotted) of line i's report."""
     get = attrgetter(attribute)
     return lambda r: get(r.lines[i])
 
