@@ -69,6 +69,8 @@ class CompiledLines:
         self.settings = kernel_array(np.stack([p[1] for p in packed]))
         self.n_rows = 4 * int(self.nodes[-1]) - len(self.sims)
         self.n_segments = int(self.nodes[-1]) - len(self.sims)
+        self._shapes = ((self.n_rows, 3), (int(self.nodes[-1]), 3), (2, self.n_segments))
+        self._work = np.empty((len(self.sims), 5))
         self._made: tuple = ()                  # the states of the last call and their array
         self._packed: np.ndarray | None = None
 
@@ -129,9 +131,9 @@ class CompiledLines:
                                                s.soil)) for s in states])
 
     def _outputs(self):
-        return (np.empty((self.n_rows, 3)), np.empty((int(self.nodes[-1]), 3)),
-                np.empty((2, self.n_segments)), np.empty((len(self.sims), 5)), np.empty(3),
-                np.empty(3))
+        """The arrays a call writes: fresh, but for the work counts (read at once)."""
+        return (np.empty(self._shapes[0]), np.empty(self._shapes[1]),
+                np.empty(self._shapes[2]), self._work, np.empty(3), np.empty(3))
 
     def _advance_along(self, state0, times, poses):
         out = self._outputs()

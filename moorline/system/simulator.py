@@ -216,8 +216,7 @@ class SystemSimulator:
         """
         self._require_started()
         lines = self.lines
-        states = tuple(sim.state for sim in lines)     # to go back to (see _snapshot)
-        start = states[0].time
+        start = lines[0].state.time
         if not (math.isfinite(time) and time > start):
             raise ValueError(f"time {time!r} must be finite and later than {start!r}")
         compiled = self._compiled
@@ -226,6 +225,7 @@ class SystemSimulator:
             if done is not None:
                 force, moment, (pose, rate, _) = done
                 return self._assemble(time, pose, rate, force, moment)
+        states = tuple(sim.state for sim in lines)     # to go back to (see _snapshot)
         paths = _FairleadPaths(path, self._motion)
         results = []
         try:
