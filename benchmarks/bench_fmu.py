@@ -250,15 +250,17 @@ def best_of(fun, repeat: int) -> tuple[float, object]:
 
 
 def breakdown(fmu, floor, config, times, positions, dt_max, repeat,
-              outputs=OUTPUTS) -> dict:
+              outputs=OUTPUTS, channels=LINE_CHANNELS,
+              engine_of=lambda package: package.fmu.line.LineEngine) -> dict:
     """Seconds per doStep: the whole (fmpy's setReal/doStep/getReal of ``outputs``), the
-    solver inside it, the floor's same loop, and the glue (the rest)."""
+    solver inside it (the bundled engine's ``advance``; ``engine_of(package)`` its class),
+    the floor's same loop, and the glue (the rest)."""
     bundled_engine = None
     best = {}
     for _ in range(repeat):
-        loop = MasterLoop(fmu, outputs, config=config, dt_max=dt_max)
+        loop = MasterLoop(fmu, outputs, False, channels, config=config, dt_max=dt_max)
         if bundled_engine is None:
-            bundled_engine = fmu.package().fmu.line.LineEngine
+            bundled_engine = engine_of(fmu.package())
         clock = MethodClock(solver=(bundled_engine, "advance"))
         try:
             with clock:
@@ -268,7 +270,8 @@ def breakdown(fmu, floor, config, times, positions, dt_max, repeat,
         n = len(times) - 1
         if wall / n < best.get("whole", np.inf):
             best.update(whole=wall / n, solver=clock.seconds["solver"] / n, outputs=got)
-    best["floor"] = per_step(floor, times, positions, outputs, repeat=repeat)[0]
+    best["floor"] = per_step(floor, times, positions, outputs, repeat=repeat,
+                             channels=channels)[0]
     best["glue"] = best["whole"] - best["solver"] - best["floor"]
     return best
 
@@ -319,7 +322,9 @@ def system_rows(tmp: Path, repeat: int, duration: float = 60.0) -> None:
 def compare(baseline: Path, args, rounds: int = 7) -> None:
     """Per doStep at 0.1 s (whole, floor, solver, glue), this tree's FMU against one
     bundling ``baseline``, runs alternated: the medians and the least of ``rounds`` (each
-    column's own least: a shared machine only ever adds time)."""
+    column's own least: a shared machine only ever adds time); with ``--system`` the same
+    for MooringSystem.fmu on oc4-semi (bench_system's motion, 30 s), all outputs read and
+    force and moment only."""
     x0 = load_config(args.config).fairlead
     times = 0.1 * np.arange(int(round(args.duration / 0.1)) + 1)
     positions = fairlead_positions(Surge(args.amplitude, args.period), x0, times)
@@ -329,24 +334,51 @@ def compare(baseline: Path, args, rounds: int = 7) -> None:
                 "this tree": FmuFile.open(build_fmu.build("xiong2016-A", Path(tmp) / "new"))}
         floor = build_floor(fmus["this tree"], Path(tmp))
         print(f"{args.config}, {args.duration:g} s at 0.1 s steps, {rounds} rounds "
-              f"alternated; load average {os.getloadavg()[0]:.2f}")
-        rows = {name: [] for name in fmus}
-        outputs = {}
-        for _ in range(rounds):
-            for name, fmu in fmus.items():
-                cost = breakdown(fmu, floor, args.config, times, positions, args.dt_max, 1)
-                rows[name].append([cost[k] for k in ("whole", "floor", "solver", "glue")])
-                outputs[name] = cost["outputs"]
-        print(f"{'':>10} {'':>6} {'RTF':>7} {'whole':>9} {'floor':>9} {'solver':>9} "
-              f"{'glue':>9}")
-        for name, values in rows.items():
-            for label, reduce in (("median", np.median), ("least", np.min)):
-                whole, base, solver, glue = reduce(np.array(values), axis=0) * 1e6
-                print(f"{name:>10} {label:>6} {0.1e6 / whole:7.1f} {whole:6.1f} us "
-                      f"{base:6.1f} us {solver:6.1f} us {glue:6.1f} us")
-        same = np.array_equal(outputs["baseline"], outputs["this tree"])
-        print(f"outputs {'bit-identical' if same else 'DIFFERENT'}; load average "
+              f"alternated, all {len(OUTPUTS)} outputs read; load average "
               f"{os.getloadavg()[0]:.2f}")
+        _compare_rows(fmus, rounds, lambda fmu: breakdown(
+            fmu, floor, args.config, times, positions, args.dt_max, 1))
+        if args.system:
+            from moorline.fmu.system import system_engine
+            channels = system_engine(3).channels
+            fmus = {"baseline": FmuFile.open(build_fmu.build_system(
+                        "oc4-semi", Path(tmp) / "sys_old", package=baseline)),
+                    "this tree": FmuFile.open(build_fmu.build_system(
+                        "oc4-semi", Path(tmp) / "sys_new"))}
+            floor = build_floor(fmus["this tree"], Path(tmp) / "sys_new")
+            times = 0.1 * np.arange(301)
+            poses = system_motion(times)
+            few = tuple(f"{q}_{a}" for q in ("force", "moment") for a in "xyz")
+            for label, names in ((f"all {len(channels.output_names)} outputs",
+                                  channels.output_names), ("force and moment", few)):
+                print(f"\nMooringSystem.fmu, oc4-semi, 30 s at 0.1 s steps, {label} read; "
+                      f"load average {os.getloadavg()[0]:.2f}")
+                _compare_rows(fmus, rounds, lambda fmu, names=names: breakdown(
+                    fmu, floor, "oc4-semi", times, poses, args.dt_max, 1, names, channels,
+                    lambda package: package.fmu.system._SystemEngine))
+
+
+def _compare_rows(fmus: dict, rounds: int, cost_of) -> None:
+    """The rounds of :func:`compare` for ``fmus`` (name -> FmuFile), ``cost_of(fmu)`` one
+    :func:`breakdown`; printed with whether the outputs were bit-identical."""
+    rows = {name: [] for name in fmus}
+    outputs = {}
+    for _ in range(rounds):
+        for name, fmu in fmus.items():
+            cost = cost_of(fmu)
+            rows[name].append([cost[k] for k in ("whole", "floor", "solver", "glue")])
+            outputs[name] = cost["outputs"]
+    print(f"{'':>10} {'':>6} {'RTF':>7} {'whole':>9} {'floor':>9} {'solver':>9} "
+          f"{'glue':>9}")
+    for name, values in rows.items():
+        for label, reduce in (("median", np.median), ("least", np.min)):
+            whole, base, solver, glue = reduce(np.array(values), axis=0) * 1e6
+            print(f"{name:>10} {label:>6} {0.1e6 / whole:7.1f} {whole:6.1f} us "
+                  f"{base:6.1f} us {solver:6.1f} us {glue:6.1f} us")
+    first, *others = outputs.values()
+    same = all(np.array_equal(first, other) for other in others)
+    print(f"outputs {'bit-identical' if same else 'DIFFERENT'}; load average "
+          f"{os.getloadavg()[0]:.2f}")
 
 
 def main(argv=None) -> None:
@@ -363,7 +395,8 @@ def main(argv=None) -> None:
     parser.add_argument("--baseline", metavar="PACKAGE",
                         help="only compare, rounds interleaved, the doStep of this FMU with "
                              "that of an FMU bundling another moorline package folder "
-                             "(e.g. an older checkout's moorline/)")
+                             "(e.g. an older checkout's moorline/); MooringSystem.fmu's too "
+                             "with --system")
     parser.add_argument("--cpu", action="store_true",
                         help="time by the process's CPU time instead of the wall clock")
     args = parser.parse_args(argv)

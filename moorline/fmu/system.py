@@ -142,8 +142,11 @@ class _SystemEngine(LineEngine):
                                               system.fairlead_positions(positions))):
             line.check_fairlead(point, f"lines[{i}].fairlead")
 
-    def advance(self, time: float, positions: np.ndarray, velocities):
-        return self.sim.advance(time, positions, velocities)
+    def advance(self, time: float, positions, velocities):
+        # arrays: the simulator's pose check takes its fast path on a float array
+        return self.sim.advance(time, np.array(positions, dtype=float),
+                                None if velocities is None else np.array(velocities,
+                                                                          dtype=float))
 
     def checkpoint(self):
         """The present state before a step, without copies (the system simulator's own
