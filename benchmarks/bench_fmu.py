@@ -254,26 +254,60 @@ def breakdown(fmu, floor, config, times, positions, dt_max, repeat,
               engine_of=lambda package: package.fmu.line.LineEngine) -> dict:
     """Seconds per doStep: the whole (fmpy's setReal/doStep/getReal of ``outputs``), the
     solver inside it (the bundled engine's ``advance``; ``engine_of(package)`` its class),
-    the floor's same loop, and the glue (the rest)."""
+    the floor's same loop, and the glue (the rest).
+
+    The whole is timed in a run of its own, without the solver's clock: a clock call costs
+    about 1 us with ``--cpu`` (a system call), and the clock's wrapper adds 2-3 us per
+    doStep, which the glue would otherwise carry. The solver comes from a second run, less
+    what the clock adds inside its own window (:func:`clock_cost`)."""
     bundled_engine = None
     best = {}
+    inside = clock_cost()
+    n = len(times) - 1
     for _ in range(repeat):
         loop = MasterLoop(fmu, outputs, False, channels, config=config, dt_max=dt_max)
         if bundled_engine is None:
             bundled_engine = engine_of(fmu.package())
+        try:
+            wall, got = loop.run(times, positions)
+        finally:
+            loop.close()
+        loop = MasterLoop(fmu, outputs, False, channels, config=config, dt_max=dt_max)
         clock = MethodClock(solver=(bundled_engine, "advance"))
         try:
             with clock:
-                wall, got = loop.run(times, positions)
+                loop.run(times, positions)
         finally:
             loop.close()
-        n = len(times) - 1
         if wall / n < best.get("whole", np.inf):
-            best.update(whole=wall / n, solver=clock.seconds["solver"] / n, outputs=got)
+            best.update(whole=wall / n, solver=clock.seconds["solver"] / n - inside,
+                        outputs=got)
     best["floor"] = per_step(floor, times, positions, outputs, repeat=repeat,
                              channels=channels)[0]
     best["glue"] = best["whole"] - best["solver"] - best["floor"]
     return best
+
+
+_CLOCK_COST: dict = {}
+
+
+def clock_cost() -> float:
+    """Seconds a :class:`MethodClock` counts per call of a method that returns at once
+    (its own clock calls inside the window; the median of 5 runs of 20000 calls, measured
+    once per clock)."""
+    if CLOCK[0] not in _CLOCK_COST:
+        class Probe:
+            def call(self):
+                return None
+
+        probe, runs = Probe(), []
+        for _ in range(5):
+            with MethodClock(probe=(Probe, "call")) as clock:
+                for _ in range(20000):
+                    probe.call()
+            runs.append(clock.seconds["probe"] / 20000)
+        _CLOCK_COST[CLOCK[0]] = float(np.median(runs))
+    return _CLOCK_COST[CLOCK[0]]
 
 
 def system_motion(times) -> np.ndarray:
@@ -336,6 +370,8 @@ def compare(baseline: Path, args, rounds: int = 7) -> None:
         print(f"{args.config}, {args.duration:g} s at 0.1 s steps, {rounds} rounds "
               f"alternated, all {len(OUTPUTS)} outputs read; load average "
               f"{os.getloadavg()[0]:.2f}")
+        print(f"the whole timed without the solver's clock; the clock's cost inside its "
+              f"window, {clock_cost() * 1e6:.2f} us per call, taken off the solver")
         _compare_rows(fmus, rounds, lambda fmu: breakdown(
             fmu, floor, args.config, times, positions, args.dt_max, 1))
         if args.system:
@@ -431,7 +467,9 @@ def main(argv=None) -> None:
 
         print(f"\n{args.config}, a = {args.amplitude:g} m, T = {args.period:g} s, "
               f"{args.duration:g} s simulated, dt_max {args.dt_max:g} s, best of {args.repeat}; "
-              f"per doStep: whole = floor + solver (LineSimulator.advance) + glue")
+              f"per doStep: whole = floor + solver (LineSimulator.advance) + glue (the "
+              f"whole timed without the solver's clock, whose cost inside its window, "
+              f"{clock_cost() * 1e6:.2f} us, is taken off the solver)")
         print(f"{'step [s]':>8} {'doSteps':>8} {'direct RTF':>11} {'FMU RTF':>8} "
               f"{'whole':>8} {'floor':>8} {'solver':>8} {'glue':>8} {'max |dT|/T':>11}")
         for step in (0.01, 0.05, 0.1):
