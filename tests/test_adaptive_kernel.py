@@ -88,8 +88,8 @@ def test_step_error_and_step_choice_are_the_controls(case):
         start = SimulatorState(1.0, y, zeros, a0, np.zeros((n - 1, 3)))
         end = SimulatorState(1.0 + dt, y + 1e-3 * rng.normal(size=(n, 3)), zeros, a1,
                              np.zeros((n - 1, 3)))
-        ours = adaptive.step_error(packed, axial, end.time - start.time, end.positions, a0, a1, tension,
-                                   np.empty(n - 1))
+        ours = adaptive.step_error(packed, axial, end.time - start.time, end.positions, a0,
+                                   a1, tension, np.empty(n - 1))
         assert ours == control.error(scheme, mesh, start, end, tension)
         for error, previous in ((ours, 0.7), (1e-12, 3.0), (2.5, 1e-4)):
             assert adaptive.next_step(packed, dt, error, previous) == \
@@ -198,3 +198,20 @@ def test_the_warm_up_compiles_the_signature_a_run_takes(case):
     position, velocity, _ = path(0.2)
     sim.advance(0.2, position, velocity=velocity)
     assert len(adaptive.controlled_steps.signatures) == 1
+
+
+def test_a_rebound_dt_max_is_followed_as_by_the_python_controller(case):
+    """The packed control follows the simulator's dt_max when it is rebound between calls
+    (as the fixed steps and the Python controller read it every call)."""
+    model = case("D")
+    path = Surge(12.0, 100.0).path(model.fairlead)
+    rows = []
+    for cls in (LineSimulator, _PythonControl):
+        sim = cls(model, adaptive=True, backend="numba")
+        sim.initialise(path(0.0)[0])
+        sim.advance_path(0.5, path)
+        sim.dt_max = 0.05
+        sim.advance_path(1.0, path)
+        rows.append((sim.stats, sim.state.positions.copy()))
+    assert rows[0][0] == rows[1][0] and rows[0][0].steps == 5 + 10
+    assert np.array_equal(rows[0][1], rows[1][1])

@@ -186,12 +186,17 @@ class _CompiledLoop:
         from ..kernels import adaptive
         self.sim = sim
         self.stepper = sim._step
+        # packed once per simulator, again if what they come from is rebound
+        sources = (sim.control, sim.scheme, sim.mesh)
         packed = getattr(sim, "_adaptive_packed", None)
-        if packed is None or packed[0] is not sim.control:
-            packed = (sim.control, adaptive.pack_control(sim.control, sim.scheme, sim.dt_max,
-                                            sim.mesh.heaviest_segment_weight),
-                      np.ascontiguousarray(sim.mesh.axial_stiffness / sim.mesh.length),
-                      np.empty(sim.mesh.n_segments), np.empty((3, 3)))
+        if (packed is None or packed[0][1] != sim.dt_max
+                or any(a is not b for a, b in zip(packed[0][0], sources))):
+            mesh = sim.mesh
+            control = adaptive.pack_control(sim.control, sim.scheme, sim.dt_max,
+                                            mesh.heaviest_segment_weight)
+            packed = ((sources, sim.dt_max), control,
+                      np.ascontiguousarray(mesh.axial_stiffness / mesh.length),
+                      np.empty(mesh.n_segments), np.empty((3, 3)))
             sim._adaptive_packed = packed
         _, self.control, self.axial, self.squares, self.motion = packed
         self.path = path
