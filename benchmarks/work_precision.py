@@ -15,9 +15,11 @@ tension series (RMS over the coupling points, over the reference's RMS), each ag
 tool's own dt -> 0 reference: moorline at fixed steps of the deck's reference step (0.625
 ms on the catenary, whose trough moves by 0.02 % from there to 0.3125 ms; 0.156 ms for the
 slack chain, whose snap peak moves by 4 % from 0.625 to 0.3125 ms and by 0.06 % from there
-to 0.156 ms; 0.078 ms for Case D, whose trough is 217.9, 221.2, 220.6, 219.3, 219.0 kN
-from 1.25 ms down, each deterministic: no spread over runs perturbed by 1e-12), MoorDyn
-at dtM = 0.125 ms. Against its own reference so that the difference of
+to 0.156 ms, but is itself a draw: runs perturbed by k * 1e-12 spread by about 1 % at
+0.3125 ms (323.8 +- 3.0 kN over 4, benchmarks/snap_sensitivity.py), so its 1 % target
+sits at the reference's own sensitivity; 0.078 ms for Case D, whose trough is 217.9,
+221.2, 220.6, 219.3, 219.0 kN from 1.25 ms down, each deterministic: no spread over runs
+perturbed by 1e-12), MoorDyn at dtM = 0.125 ms. Against its own reference so that the difference of
 the two models (a few tenths of a percent, tests/test_moordyn.py) is not counted as error.
 On the slack chain the two models differ by more: MoorDyn damps slack segments too, moorline
 only taut ones (README "Modelling choices"), and the converged snap peaks are 416 and 325
