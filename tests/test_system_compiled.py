@@ -100,3 +100,18 @@ def test_a_restored_state_and_a_failed_call_go_on_bit_for_bit():
     fast.set_state(saved)
     assert_same(fast.advance_path(0.4, path), plain.advance_path(0.4, path))
     assert_same_state(fast, plain)
+
+
+def test_lines_changed_after_take_their_own_path():
+    """A line made adaptive, or given its own longest step, after the simulator was made:
+    the call goes the lines' way (which steps each line as it is set)."""
+    fast, plain = pair()
+    for sims in (fast.lines, plain.lines):
+        sims[1].dt_max = 0.05
+    assert not fast._compiled.applies()
+    for k in range(1, 3):
+        assert_same(fast.advance_path(0.1 * k, path), plain.advance_path(0.1 * k, path))
+    assert fast.lines[1].stats.steps == 2 * fast.lines[0].stats.steps
+    fast.lines[1].dt_max = fast.lines[0].dt_max
+    fast.lines[2].adaptive = True
+    assert not fast._compiled.applies()

@@ -76,11 +76,13 @@ class CompiledLines:
 
     def applies(self) -> bool:
         """Whether every line steps as its compiled advance would: numba, equal steps, the
-        simulator's own step, scheme and settings (the lines may be changed after)."""
+        simulator's own step, scheme and settings, one longest step (the lines may be
+        changed after)."""
+        dt_max = self.sims[0].dt_max
         for sim, (scheme, settings) in zip(self.sims, self._schemes):
             if (sim.adaptive or sim.backend != "numba" or type(sim)._newton_step
                     is not _NEWTON_STEP or sim.scheme is not scheme
-                    or sim._settings[0] is not settings):
+                    or sim._settings[0] is not settings or sim.dt_max != dt_max):
                 return False
         return True
 
