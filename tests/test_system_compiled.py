@@ -115,3 +115,17 @@ def test_lines_changed_after_take_their_own_path():
     fast.lines[1].dt_max = fast.lines[0].dt_max
     fast.lines[2].adaptive = True
     assert not fast._compiled.applies()
+
+
+def test_usable_unless_a_shipped_cache_lacks_the_system_kernels(tmp_path):
+    """Outside an FMU the kernels load or compile when a simulator is made; a copy of the
+    package whose shipped cache (an FMU's) lacks them steps line by line instead of
+    compiling them at every instantiation."""
+    from moorline.kernels.cache import SHIPPED
+    from moorline.kernels.system import usable
+    assert usable(tmp_path)
+    (tmp_path / SHIPPED).mkdir()
+    (tmp_path / SHIPPED / "step.advance_steps-150.py311.nbi").write_bytes(b"")
+    assert not usable(tmp_path)
+    (tmp_path / SHIPPED / "system.advance_along_poses-47.py311.nbi").write_bytes(b"")
+    assert usable(tmp_path)

@@ -203,10 +203,12 @@ def warm() -> None:
     advance_to_pose(state, times, nan, nan.copy(), True, *lines, *outputs)
 
 
-def usable() -> bool:
+def usable(kernels: Path | None = None) -> bool:
     """Whether a simulator may use these kernels, loading (or compiling) them when it is
     made: everywhere but in a copy of the package that ships a kernel cache (an FMU's,
     :mod:`moorline.kernels.cache`) without them, where they would compile at every
-    instantiation (a system's line simulators then step one line at a time, as before)."""
-    shipped = Path(__file__).resolve().parent / SHIPPED
+    instantiation (a system's line simulators then step one line at a time, as before).
+    ``kernels``: the kernels' folder (default this one's)."""
+    folder = Path(__file__).resolve().parent if kernels is None else Path(kernels)
+    shipped = folder / SHIPPED
     return not shipped.is_dir() or any(shipped.glob("system.*.nbi"))
