@@ -30,7 +30,8 @@ rtol 1e-3 (scaled errors 0.1-0.2) and its peak is 17 % low: the peak depends on 
 slack phase before it, and neither Newmark, other norms, a bound from the taut segments'
 frequency, step doubling, a node position estimate, nor event location (a step in which a
 segment goes taut rejected down to 0.5-2 ms) changed that reliably. The peak is itself a
-draw: runs perturbed by 1e-12 spread by 1 % at fixed 0.3125 ms steps and by 4 % at 1 ms.
+draw: runs perturbed by 1e-12 spread by 1 % at fixed 0.3125 ms steps; at 1 ms they are
+4 % low on average and spread by 2 % (benchmarks/snap_sensitivity.py).
 
 :func:`controlled_steps` is the loop; :mod:`moorline.kernels.adaptive` is the same loop
 compiled, bit for bit, for the paths it knows.
