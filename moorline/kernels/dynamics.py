@@ -13,6 +13,7 @@ import numpy as np
 from ..dynamics.schemes import Scheme
 from ..dynamics.state import SimulatorState
 from ..dynamics.step import StepOutcome, StepSettings
+from . import step as _kernels              # looked up per call: a test may stub its entries
 from .line import KernelLine, kernel_array
 
 
@@ -23,23 +24,22 @@ class CompiledStepper:
     workspace of its own."""
 
     def __init__(self, line: KernelLine):
-        from .step import workspace
         self.line = line
         self.nodes = len(line.node)
         self._packed: dict = {}
-        self._workspace = workspace(self.nodes)
+        self._workspace = _kernels.workspace(self.nodes)
         self._last: tuple[SimulatorState | None, np.ndarray | None] = (None, None)
         self._warm()
 
     def _warm(self) -> None:
         """Call the compiled advance once with no steps, so that numba loads (or compiles)
         its entry for calls from Python here, not in the first step."""
-        from .step import advance_steps
         n, line = self.nodes, self.line
         state = np.zeros((4 * n - 1, 3))
-        advance_steps(state, np.zeros(1), np.zeros((1, 3, 3)), np.zeros(4), np.zeros(4),
-                      line.seg, line.node, line.par, line.cz, line.cvel, state.copy(),
-                      np.zeros((n, 3)), np.zeros(n - 1), np.zeros(n - 1), *self._workspace)
+        _kernels.advance_steps(state, np.zeros(1), np.zeros((1, 3, 3)), np.zeros(4),
+                               np.zeros(4), line.seg, line.node, line.par, line.cz, line.cvel,
+                               state.copy(), np.zeros((n, 3)), np.zeros(n - 1),
+                               np.zeros(n - 1), *self._workspace)
 
     def _pack(self, scheme: Scheme, settings: StepSettings) -> tuple[np.ndarray, np.ndarray]:
         key = (id(scheme), id(settings))         # hashing the dataclasses costs microseconds
@@ -81,19 +81,19 @@ class CompiledStepper:
         evaluations,
         factorisations, node force, tension, embedded fraction (of the last step)).
         """
-        from .step import CONVERGED, advance_steps
         line = self.line
         n = self.nodes
         coefficients, packed = self._pack(scheme, settings)
         out = np.empty((4 * n - 1, 3))
         node_force, lines = np.empty((n, 3)), np.empty((2, n - 1))
-        status, done, iterations, residual, evaluations, factorisations = advance_steps(
+        (status, done, iterations, residual, evaluations,
+         factorisations) = _kernels.advance_steps(
             self.packed_state(state), np.array(times), motions, coefficients, packed,
             line.seg, line.node, line.par, line.cz, line.cvel, out, node_force, lines[0],
             lines[1], *self._workspace)
         new = (self.unpacked(times[done], out, state.step, state.error) if keep
                else self.unpacked(times[done], out))
-        return (status == CONVERGED, done, new, iterations, residual, evaluations,
+        return (status == _kernels.CONVERGED, done, new, iterations, residual, evaluations,
                 factorisations, node_force, lines[0], lines[1])
 
     def __call__(self, scheme: Scheme, state: SimulatorState, t1: float,

@@ -229,7 +229,8 @@ def dynamic_loads(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
     dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel, delta, length, tau,
                        fraction, strength, dstrength, tension, effect, force, mass, soil1,
                        coef, vecs, blocks[4], bed)
-    dynamic_jacobian_into(par, tau, coef, bed, blocks, jy_d, jy_u, jv_d, jv_u)
+    dynamic_jacobian_into(par, tau, coef, bed, blocks, mass, np.empty(0), jy_d, jy_u, jv_d,
+                          jv_u)
     _copy3(jy_u, jy_l)
     _copy3(jv_u, jv_l)
 
@@ -307,12 +308,12 @@ def dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
         half_vol = 0.5 * rho * np.pi * seg[j, DIAM] ** 2 / 4.0 * seg[j, L] * wet
         an, at = half_vol * seg[j, CAN], half_vol * seg[j, CAT]
         for p in range(3):
-            for q in range(3):
+            for q in range(p, 3):                 # symmetric to the bit
                 tt = tau[j, p] * tau[j, q]
                 m = an * ((1.0 if p == q else 0.0) - tt)
                 if has_cat:
                     m += at * tt
-                mblk[j, p, q] = m
+                mblk[j, p, q] = mblk[j, q, p] = m
         if not has_soil:
             continue
         # elastic-perfectly-plastic sliders (Eq. 30-31)
@@ -361,13 +362,13 @@ def dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
             effect[0, i, p], effect[2, i, p], effect[3, i, p] = e0, e2, e3
             effect[1, i, p] = 0.0
             effect[4, i, p] = 0.0
-            for q in range(3):
+            for q in range(p, 3):
                 m = 0.0
                 if before:
                     m = 0.0 + mblk[i - 1, p, q]
                 if after:
                     m = m + mblk[i, p, q]
-                mass[i, p, q] = m
+                mass[i, p, q] = mass[i, q, p] = m
             mass[i, p, p] += node[i, MASS]
         effect[1, i, 2] = -node[i, WEIGHT]
         bed[i, 2] = 0.0
@@ -386,19 +387,30 @@ def dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
 
 
 @kernel
-def dynamic_jacobian_into(par, tau, coef, bed, blocks, jy_d, jy_u, jv_d, jv_u):
+def dynamic_jacobian_into(par, tau, coef, bed, blocks, mass, newton, jy_d, jy_u, jv_d,
+                          jv_u):
     """dF/dy and dF/dv (their diagonal and upper blocks: both are symmetric) at the point
-    of the last :func:`dynamic_loads_into` (its ``tau``, ``coef`` and ``bed``); scratch
-    ``blocks`` (>= 4, n_seg, 3, 3).
+    of the last :func:`dynamic_loads_into` (its ``tau``, ``coef``, ``bed`` and ``mass``);
+    scratch ``blocks`` (>= 4, n_seg, 3, 3).
+
+    With ``newton`` = (w_f, c_v, c_m) (a Newton step's), the Newton matrix
+    ``w_f dF/dy + c_v dF/dv - c_m M`` instead, into ``jy_d`` and ``jy_u`` (``jv_*`` are
+    left alone); with an empty ``newton``, dF/dy and dF/dv.
 
     Each segment's blocks: the tension's stiffness K (Eq. 15-17) and damping, the drag's
     dF/dv (Eq. 5) and the sliders' stiffness (Eq. 30-31, lumped half on each end node);
     each node then sums its share once, in the order of the effect-by-effect assembly
-    (tension, then the drag into dF/dv and the soil into dF/dy; the seabed last).
+    (tension, then the drag into dF/dv and the soil into dF/dy; the seabed last). Every
+    block is symmetric to the bit (products and sums of tau_p tau_q = tau_q tau_p): the
+    entries p <= q are computed and mirrored.
     """
     n_seg = tau.shape[0]
     damped = par[DAMPED] != 0.0
     has_soil = par[HAS_SOIL] != 0.0
+    combine = newton.shape[0] == 3
+    wf = cv = cm = 0.0
+    if combine:
+        wf, cv, cm = newton[0], newton[1], newton[2]
     for j in range(n_seg):
         axial, geo, cc = coef[C_AXIAL, j], coef[C_GEO, j], coef[C_DAMP, j]
         cn, speed, safe, c2 = coef[C_CN, j], coef[C_SPEED, j], coef[C_SAFE, j], coef[C_CT, j]
@@ -406,32 +418,36 @@ def dynamic_jacobian_into(par, tau, coef, bed, blocks, jy_d, jy_u, jv_d, jv_u):
         sliding = coef[C_SLIDING, j] != 0.0
         for p in range(3):
             vp = coef[C_VN + p, j]
-            for q in range(3):
+            for q in range(p, 3):
                 tt = tau[j, p] * tau[j, q]
                 pr = (1.0 if p == q else 0.0) - tt
                 ky = axial * tt + geo * pr
                 d = -0.25 * (cn * (speed * pr + vp * coef[C_VN + q, j] / safe) + c2 * tt)
-                blocks[0, j, p, q] = ky
-                blocks[2, j, p, q] = d
+                blocks[0, j, p, q] = blocks[0, j, q, p] = ky
+                blocks[2, j, p, q] = blocks[2, j, q, p] = d
                 if damped:
                     kv = cc * tt
-                    blocks[1, j, p, q] = kv
+                    blocks[1, j, p, q] = blocks[1, j, q, p] = kv
                     d = (0.0 + kv) + d
                 else:
                     d = 0.0 + d
-                jv_u[j, p, q] = d
                 ky = 0.0 + ky
                 if has_soil:
                     radial = (coef[C_RADIAL + p, j] * coef[C_RADIAL + q, j] if sliding
                               else 0.0)
                     hk = 0.5 * (0.5 * (-k_t * tt - k_n * (pr - radial)))
-                    blocks[3, j, p, q] = hk
+                    blocks[3, j, p, q] = blocks[3, j, q, p] = hk
                     ky = ky + hk
-                jy_u[j, p, q] = ky
+                if combine:
+                    jy_u[j, p, q] = jy_u[j, q, p] = ky * wf + d * cv
+                else:
+                    jy_u[j, p, q] = jy_u[j, q, p] = ky
+                    jv_u[j, p, q] = jv_u[j, q, p] = d
     for i in range(n_seg + 1):
         before, after = i > 0, i < n_seg
+        contact = bed[i, 2] != 0.0
         for p in range(3):
-            for q in range(3):
+            for q in range(p, 3):
                 ky = kv = d = hk = 0.0
                 if before:
                     ky = 0.0 - blocks[0, i - 1, p, q]
@@ -449,11 +465,15 @@ def dynamic_jacobian_into(par, tau, coef, bed, blocks, jy_d, jy_u, jv_d, jv_u):
                         hk = hk + blocks[3, i, p, q]
                 if has_soil:
                     ky = ky + hk
-                jy_d[i, p, q] = ky
-                jv_d[i, p, q] = kv + d
-        if bed[i, 2] != 0.0:
-            jy_d[i, 2, 2] += bed[i, 0]
-            jv_d[i, 2, 2] += bed[i, 1]
+                kv = kv + d
+                if contact and p == 2 and q == 2:
+                    ky += bed[i, 0]
+                    kv += bed[i, 1]
+                if combine:
+                    jy_d[i, p, q] = jy_d[i, q, p] = ky * wf + kv * cv - cm * mass[i, p, q]
+                else:
+                    jy_d[i, p, q] = jy_d[i, q, p] = ky
+                    jv_d[i, p, q] = jv_d[i, q, p] = kv
 
 
 @kernel

@@ -211,8 +211,8 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
     # workspace views
     # (the Newton matrix is symmetric: its lower blocks are the upper ones, see
     # dynamic_loads_into)
-    jy_d, jv_d, mass, j_d, s_d, c_d = w33n[0], w33n[1], w33n[2], w33n[3], w33n[4], w33n[5]
-    jy_u, jv_u, j_u, s_u, c_u = w33s[0], w33s[1], w33s[2], w33s[3], w33s[4]
+    jv_d, mass, j_d, s_d, c_d = w33n[1], w33n[2], w33n[3], w33n[4], w33n[5]
+    jv_u, j_u, s_u, c_u = w33s[1], w33s[2], w33s[3], w33s[4]
     blocks, mblk, vecs, coef, bed = w33s[7:11], w33s[11], w3s[6:9], w1s[2:], w3n[24]
     lu, w = w33s[5][:m1], w33s[6][:m1]
     effect = w3n[0:5]
@@ -224,6 +224,7 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
     length, strength = w1s[0], w1s[1]
     assumed, after = flags[0], flags[1]
     k = s33[4]
+    newton = s3[4]
     piv = piv[:m1]
 
     for j in range(n_seg):
@@ -264,19 +265,11 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
             break
         if iteration == max_it or not math.isfinite(res_max):
             break
-        # Newton matrix (the Jacobians of the last evaluation, built only now: the
-        # evaluation that converges needs none)
-        dynamic_jacobian_into(par, tau, coef, bed, blocks, jy_d, jy_u, jv_d, jv_u)
-        cv = wf * c_v
-        cm = wm * c_a
-        for i in range(n):
-            for p in range(3):
-                for q in range(3):
-                    j_d[i, p, q] = jy_d[i, p, q] * wf + jv_d[i, p, q] * cv - cm * mass[i, p, q]
-        for j in range(n_seg):
-            for p in range(3):
-                for q in range(3):
-                    j_u[j, p, q] = jy_u[j, p, q] * wf + jv_u[j, p, q] * cv
+        # the Newton matrix wf dF/dy + wf c_v dF/dv - wm c_a M of the last evaluation,
+        # built only now (the evaluation that converges needs none)
+        newton[0], newton[1], newton[2] = wf, wf * c_v, wm * c_a
+        dynamic_jacobian_into(par, tau, coef, bed, blocks, mass, newton, j_d, j_u, jv_d,
+                              jv_u)
         if damped_after >= 0 and iteration >= damped_after:
             # Deuflhard's natural monotonicity test (moorline.newton.damped_step)
             factorisations += 1
