@@ -71,8 +71,13 @@ def build(slave: str | Path, engine: type, config: str, out: str | Path = ".", *
     with tempfile.TemporaryDirectory(prefix="moorline_fmu_") as tmp:
         stage = Path(tmp)
         stage_package(Path(package) if package else package_folder(), stage / "moorline")
-        from ..kernels.cache import ship    # the warmed kernel cache (issue 10); numba
-        ship(stage / "moorline" / "kernels")  # ignores it where a copy's kernels differ
+        # the warmed kernel cache (issue 10; numba ignores it where a copy's kernels
+        # differ), with a system's compiled advance of all its lines: without those files
+        # kernels.system.usable() is false in the FMU and its lines step one at a time
+        from ..kernels import system
+        from ..kernels.cache import ship
+        system.warm()
+        ship(stage / "moorline" / "kernels", (system,))
         (stage / "requirements.txt").write_text(REQUIREMENTS, encoding="utf-8")
         files = [stage / "moorline", stage / "requirements.txt", stage / DEFAULTS_FILE]
         default = str(config)

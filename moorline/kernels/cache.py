@@ -91,10 +91,11 @@ def warm() -> float:
     return _warmed[0]
 
 
-def _cached_kernels():
-    """(kernel, its numba cache) of every cached kernel of this package."""
+def _cached_kernels(extra=()):
+    """(kernel, its numba cache) of every cached kernel of this package (and of the
+    kernel modules ``extra``)."""
     from . import adaptive, derived, kinematics, loads, lu, statics, step
-    for module in (loads, lu, step, statics, kinematics, derived, adaptive):
+    for module in (loads, lu, step, statics, kinematics, derived, adaptive, *extra):
         for value in vars(module).values():
             cache = getattr(value, "_cache", None)
             if (getattr(cache, "_cache_path", None) is not None
@@ -102,10 +103,11 @@ def _cached_kernels():
                 yield value, cache
 
 
-def cache_files() -> list[Path]:
-    """The cache files (index and data) of this package's kernels after :func:`warm`."""
+def cache_files(extra=()) -> list[Path]:
+    """The cache files (index and data) of this package's kernels after :func:`warm` (and
+    of the kernel modules ``extra``, warmed by the caller)."""
     files = []
-    for _, cache in _cached_kernels():
+    for _, cache in _cached_kernels(extra):
         folder, base = Path(cache._cache_path), cache._impl.filename_base
         files += sorted(folder.glob(f"{base}.nbi"))
         files += sorted(folder.glob(f"{base}.*.nbc"))
@@ -147,15 +149,16 @@ def place_shipped() -> list[Path]:
     return written
 
 
-def ship(kernels_copy: str | Path) -> int:
+def ship(kernels_copy: str | Path, extra=()) -> int:
     """Warm this package's kernels and copy their cache into ``kernels_copy/``:data:`SHIPPED`
     (the ``kernels`` folder of a copy of this package, e.g. staged for an FMU, whose
     builder leaves ``__pycache__`` folders out); the copy's :func:`warm` puts them where
-    its numba looks. The number of files copied."""
+    its numba looks; ``extra``: kernel modules besides :func:`warm`'s, warmed by the
+    caller (a system's, :mod:`moorline.kernels.system`). The number of files copied."""
     warm()
     dest = Path(kernels_copy) / SHIPPED
     dest.mkdir(parents=True, exist_ok=True)
-    files = cache_files()
+    files = cache_files(extra)
     for path in files:
         shutil.copy2(path, dest / path.name)
     return len(files)
