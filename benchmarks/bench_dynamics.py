@@ -10,14 +10,22 @@
 
 Every figure is the best of ``REPEATS`` runs (a shared machine only ever makes code look
 slower than it is). Run: python benchmarks/bench_dynamics.py
+
+    python benchmarks/bench_dynamics.py --baseline TREE [--rounds N]
+
+compares this tree's numba RTF of Cases A and D with another source tree's (e.g. a
+``git worktree`` or ``git archive`` of main), alternated in fresh processes, CPU time.
 """
 from __future__ import annotations
 
+import argparse
+import json
 import os
 import subprocess
 import sys
 import tempfile
 import time
+from pathlib import Path
 
 from moorline.dynamics import LineSimulator
 from moorline.dynamics.simulator import DEFAULT_DT_MAX
@@ -152,7 +160,69 @@ def compile_times() -> None:
             print(f"  {label}: import {float(out[0]):.2f} s, kernels {float(out[1]):.3f} s")
 
 
+def loop_time(letter: str) -> tuple[float, int, int]:
+    """CPU time [s] of the 40 s surge's advance_path loop of Case ``letter`` on the numba
+    backend (this tree's, or, under :func:`compare`, the baseline tree's), and its
+    evaluations and factorisations."""
+    model = load_config(f"xiong2016-{letter}")
+    sim = LineSimulator(model, backend="numba")
+    path = SURGE.path(sim.initialise().positions[-1])
+    steps = int(round(4 * SURGE.period / DEFAULT_DT_MAX))
+    start = time.process_time()
+    for k in range(1, steps + 1):
+        sim.advance_path(k * DEFAULT_DT_MAX, path)
+    return time.process_time() - start, sim.stats.evaluations, sim.stats.factorisations
+
+
+#: One run in a fresh process: moorline from the tree argv[1], imported before this
+#: benchmark (argv[2], whose motion and timing loop both trees share); the best of 3.
+_BASELINE = """
+import json, sys
+sys.path.insert(0, sys.argv[1])
+import moorline
+assert moorline.__file__.startswith(sys.argv[1]), moorline.__file__
+sys.path.insert(0, sys.argv[2])
+from bench_dynamics import loop_time
+print(json.dumps(min(loop_time(sys.argv[3]) for _ in range(3))))
+"""
+
+
+def compare(baseline: Path, rounds: int) -> None:
+    """This tree's Case A and D runs against ``baseline``'s, alternated, each in a fresh
+    process (both load their kernels from the cache alike); CPU time."""
+    here = Path(__file__).resolve().parent
+    root = here.parent
+    duration = 4 * SURGE.period
+    steps = int(round(duration / DEFAULT_DT_MAX))
+    print(f"6 m / 10 s surge, {duration:g} s, numba, {rounds} alternated rounds, CPU time, "
+          f"load {os.getloadavg()[0]:.2f}")
+    for letter in "AD":
+        runs: dict[str, list] = {"baseline": [], "this tree": []}
+        for _ in range(rounds):
+            for name, tree in (("baseline", baseline.resolve()), ("this tree", root)):
+                out = subprocess.run(
+                    [sys.executable, "-c", _BASELINE, str(tree), str(here), letter],
+                    capture_output=True, text=True, check=True, cwd=here,
+                    env={**os.environ, "PYTHONPATH": ""})
+                runs[name].append(json.loads(out.stdout.split("\n")[-2]))
+        for name, got in runs.items():
+            best = min(got)
+            print(f"  Case {letter}, {name:10s} RTF {duration / best[0]:7.0f} "
+                  f"({best[0] / steps * 1e6:5.1f} us per advance_path; {best[1]} evaluations, "
+                  f"{best[2]} factorisations)")
+        print(f"  Case {letter} speed-up (least): "
+              f"{min(runs['baseline'])[0] / min(runs['this tree'])[0]:.3f}")
+    print(f"load average {os.getloadavg()[0]:.2f}")
+
+
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--baseline", metavar="TREE", type=Path,
+                        help="compare this tree's RTF with another source tree's")
+    parser.add_argument("--rounds", type=int, default=5, help="rounds with --baseline")
+    args = parser.parse_args()
+    if args.baseline:
+        return compare(args.baseline, args.rounds)
     print(f"load average {os.getloadavg()[0]:.1f}")
     real_time_factors()
     breakdown()
