@@ -133,7 +133,10 @@ def test_a_killed_sweep_resumes_without_running_a_case_twice(tmp_path):
     to the cases run in this process, and the cases finished before the kill were not run
     again (their files are unchanged, wall time included)."""
     require("distributed")
-    path = spec_file(tmp_path, duration=8.0, amplitudes="[0.5, 1.0, 1.5, 2.0, 2.5, 3.0]")
+    # 200 s cases (~0.1-0.2 s of wall time each with the compiled kernels): long enough
+    # that the 12 cases cannot all finish between two polls of the folder below (with 8 s
+    # cases, ~10 ms each, a fresh-clone CI run once saw all 12 done before the kill)
+    path = spec_file(tmp_path, duration=200.0, amplitudes="[0.5, 1.0, 1.5, 2.0, 2.5, 3.0]")
     out = tmp_path / "out"
     command = [sys.executable, "-m", "moorline", "sweep", str(path), "--out", str(out),
                "--workers", "2"]
