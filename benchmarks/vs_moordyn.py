@@ -2,7 +2,7 @@
 
 Both tools read the same MoorDyn file and follow the same fairlead motion
 ``x = x0 + r(t) a sin(2 pi t / T)`` (one-period smooth ramp, then ``periods - 1`` more), with
-the same coupling step. MoorDyn runs at dtM = 4, 2, 1, ... ms down to ``--finest``; its
+the same coupling step. MoorDyn runs at dtM = 16, 8, 4, ... ms (``--coarsest``) down to ``--finest``; its
 converged peak is the finest run's. The table gives, for each run, the wall-clock time
 (initial conditions excluded), the real-time factor (simulated / wall seconds), and the
 peak and mean fairlead tension over the last period. MoorDyn's "default" is its own dtM
@@ -105,6 +105,8 @@ def main() -> None:
     parser.add_argument("--dt-max", type=float, default=DEFAULT_DT_MAX,
                         help="moorline dt_max [s] (default: the solver's)")
     parser.add_argument("--finest", type=float, default=1.25e-4, help="finest dtM [s]")
+    parser.add_argument("--coarsest", type=float, default=0.016,
+                        help="coarsest dtM tried [s] (halved down to --finest)")
     parser.add_argument("--refine", type=int, default=1,
                         help="divide every segment length by this (default 1: the deck)")
     args = parser.parse_args()
@@ -116,7 +118,7 @@ def main() -> None:
             path = refined_deck(path, args.refine, folder)
         deck = read_moordyn_deck(path)
         motion = Surge(args.amplitude, args.period)
-        dtms = [0.004]
+        dtms = [args.coarsest]
         while dtms[-1] / 2 >= args.finest * (1 - 1e-9):
             dtms.append(dtms[-1] / 2)
         runs = {dtm: moordyn_or_none(path, deck, motion, args, dtm) for dtm in dtms}
