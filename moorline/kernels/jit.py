@@ -84,6 +84,14 @@ def kernel(func, **options):
     return compiled
 
 
+def unmanaged(func):
+    """A kernel that allocates nothing, compiled without numba's reference counting of
+    arrays (``_nrt=False``): with it, every array argument and every view (``a[i]``) made
+    in a loop cost an atomic increment and decrement, a fifth of a time step's compiled
+    time. Its arrays are kept alive by its caller, who owns them for the call."""
+    return kernel(func, _nrt=False)
+
+
 def inlined(func):
     """A small kernel inlined into its callers (numba's ``inline="always"``: no call, no
     reference counting of the arrays it is given, per segment)."""

@@ -17,20 +17,20 @@ import numpy as np
 from ..forces.seabed import DAMPING_ONSET as SEABED_ONSET
 from ..forces.soil import VERTICAL_GUARD
 from ..forces.tension import DAMPING_ONSET as TENSION_ONSET
-from .jit import inlined, kernel
+from .jit import inlined, kernel, unmanaged
 from .layout import (AREA, BED_C, BED_K, CAN, CAT, CDN, CDT, DAMP, DAMPED, DIAM, E_N, E_T, EA,
                      HAS_CAT, HAS_CURRENT, HAS_SOIL, MASS, MUDLINE, NC, NC_DYNAMIC, RHO, SLIP,
                      SU0, SU_K, WEIGHT, L)
 
 
-@kernel
+@unmanaged
 def dot3(a0, a1, a2, b0, b1, b2):
     """``a . b`` summed as numpy's einsum sums three terms, ``(a0 b0 + a2 b2) + a1 b1``
     (so that the kernels reproduce the reference bit for bit)."""
     return (a0 * b0 + a2 * b2) + a1 * b1
 
 
-@kernel
+@unmanaged
 def geometry(y, delta, length, tau):
     """Chords ``delta``, lengths and unit tangents of every segment (SegmentGeometry)."""
     for j in range(len(length)):
@@ -43,7 +43,7 @@ def geometry(y, delta, length, tau):
         tau[j, 0], tau[j, 1], tau[j, 2] = dx / ln, dy / ln, dz / ln
 
 
-@kernel
+@unmanaged
 def embedment(y, seg, par, fraction, strength, dstrength):
     """Embedded fraction, integrated shear strength I [Pa m] and dI/dz of the two end nodes
     of every segment (:func:`moorline.forces.soil.embedment`)."""
@@ -140,9 +140,41 @@ def _accumulate(total, term):
 
 @inlined
 def _current(cz, cvel, z):
-    """Current velocity at height z by linear interpolation (numpy.interp, Current.at)."""
-    return np.interp(z, cz, cvel[:, 0]), np.interp(z, cz, cvel[:, 1]), \
-        np.interp(z, cz, cvel[:, 2])
+    """Current velocity at height z by linear interpolation (Current.at): numpy.interp's
+    arithmetic (numba's copy of it: the same bracket, slope and fallbacks) for the three
+    components of a strictly increasing profile, without the arrays numba's ``np.interp``
+    allocates per call."""
+    n = len(cz)
+    if n == 1 or z != z:
+        return (cvel[0, 0], cvel[0, 1], cvel[0, 2]) if n == 1 else (z, z, z)
+    if z > cz[n - 1]:
+        return cvel[n - 1, 0], cvel[n - 1, 1], cvel[n - 1, 2]
+    if z < cz[0]:
+        return cvel[0, 0], cvel[0, 1], cvel[0, 2]
+    lo, hi = 0, n                       # the last j with cz[j] <= z
+    while lo < hi:
+        mid = lo + ((hi - lo) >> 1)
+        if z >= cz[mid]:
+            lo = mid + 1
+        else:
+            hi = mid
+    j = lo - 1
+    if j == n - 1 or cz[j] == z:
+        return cvel[j, 0], cvel[j, 1], cvel[j, 2]
+    return (_lerp(cz, cvel, j, z, 0), _lerp(cz, cvel, j, z, 1), _lerp(cz, cvel, j, z, 2))
+
+
+@inlined
+def _lerp(cz, cvel, j, z, p):
+    """Component p of the profile between points j and j + 1 at z (numpy.interp's slope
+    form, with its fallback where that gives nan)."""
+    slope = (cvel[j + 1, p] - cvel[j, p]) / (cz[j + 1] - cz[j])
+    r = slope * (z - cz[j]) + cvel[j, p]
+    if r != r:
+        r = slope * (z - cz[j + 1]) + cvel[j + 1, p]
+        if r != r and cvel[j, p] == cvel[j + 1, p]:
+            r = cvel[j, p]
+    return r
 
 
 @inlined
@@ -235,7 +267,7 @@ def dynamic_loads(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
     _copy3(jv_u, jv_l)
 
 
-@kernel
+@unmanaged
 def dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
                        delta, length, tau, fraction, strength, dstrength,
                        tension, effect, force, mass, soil1, coef, vecs, mblk, bed):
@@ -386,7 +418,7 @@ def dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
         zero2(soil1)
 
 
-@kernel
+@unmanaged
 def dynamic_jacobian_into(par, tau, coef, bed, blocks, mass, newton, jy_d, jy_u, jv_d,
                           jv_u):
     """dF/dy and dF/dv (their diagonal and upper blocks: both are symmetric) at the point

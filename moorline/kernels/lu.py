@@ -22,7 +22,7 @@ tension on Cases A and D and 1.4e-11 on the catenary deck, with the same solver 
 """
 from __future__ import annotations
 
-from .jit import inlined, kernel
+from .jit import inlined, kernel, unmanaged
 
 
 @inlined
@@ -88,7 +88,7 @@ def _solve3(p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22, b0, b1, b2):
     return b0, b1, b2
 
 
-@kernel
+@unmanaged
 def factor(diag, upper, lower, lu, piv, w):
     """Factorise J over the interior nodes 1..n-2 of a whole-line block-tridiagonal matrix
     (``diag`` (n, 3, 3), ``upper``/``lower`` (n-1, 3, 3)) into ``lu`` (n-2, 3, 3), ``piv``
@@ -139,7 +139,7 @@ def factor(diag, upper, lower, lu, piv, w):
     return True
 
 
-@kernel
+@unmanaged
 def solve(lower, lu, piv, w, rhs, x):
     """``x = J^-1 rhs`` for rhs (n-2, 3) with the factors of :func:`factor`."""
     m = len(rhs)

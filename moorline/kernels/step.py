@@ -13,7 +13,7 @@ import numpy as np
 
 from ..dynamics.step import STATE_PASSES
 from ..newton import MIN_DAMPING, REVERSAL_COSINE
-from .jit import inlined, kernel
+from .jit import inlined, kernel, unmanaged
 from .layout import EA, HAS_SOIL, HEAVIEST, L
 from .loads import (N_COEF, add_spring_upper, dot3, dynamic_jacobian_into, dynamic_loads_into,
                     zero2, zero3)
@@ -25,7 +25,7 @@ CONVERGED, NOT_CONVERGED = 0, 1
 TOL, MAX_IT, MAX_STEP, DAMPED_AFTER = range(4)
 
 
-@kernel
+@unmanaged
 def _force_scale(tension, heaviest):
     """:func:`moorline.newton.force_scale` [N]."""
     big = tension[0]
@@ -35,7 +35,7 @@ def _force_scale(tension, heaviest):
     return max(big, heaviest, 1.0)
 
 
-@kernel
+@unmanaged
 def _largest(res):
     """:func:`moorline.newton.largest_residual` (nan if any entry is)."""
     big = 0.0
@@ -49,7 +49,7 @@ def _largest(res):
     return big
 
 
-@kernel
+@unmanaged
 def _norm(x):
     """Euclidean norm of an (m, 3) array."""
     s = 0.0
@@ -59,7 +59,7 @@ def _norm(x):
     return math.sqrt(s)
 
 
-@kernel
+@unmanaged
 def _capped(step, max_step):
     """Scale the Newton correction ``step`` (m, 3) so that no node moves more than
     ``max_step`` [m] (as :func:`moorline.newton.damped_step`); return its norm after."""
@@ -147,7 +147,7 @@ def _pack(y, v, a, soil, state):
             state[3 * n + j, p] = soil[j, p]
 
 
-@kernel
+@unmanaged
 def advance_steps(state0, times, motions, scheme, settings, seg, node, par, cz, cvel,
                   state1, node_force, tension, fraction,
                   w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags, s33, s3):
@@ -192,7 +192,7 @@ def advance_steps(state0, times, motions, scheme, settings, seg, node, par, cz, 
     return status, done, iterations, residual, evaluations, factorisations
 
 
-@kernel
+@unmanaged
 def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
               seg, node, par, cz, cvel,
               y1, v1, a1, soil1, node_force, tension, fraction,
@@ -396,7 +396,7 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
     return status, iteration, res_max, evaluations, factorisations
 
 
-@kernel
+@unmanaged
 def _evaluate(y1, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f, gamma, wf, wm,
               fairlead, seg, node, par, cz, cvel, a1, v1, y_g, v_g, a_g, mid_disp, delta,
               length, tau, fraction, strength, dstrength, tension, effect, force, mass, soil1,
@@ -436,7 +436,7 @@ def _evaluate(y1, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f, gamm
                                            a_g[r, 0], a_g[r, 1], a_g[r, 2])
 
 
-@kernel
+@unmanaged
 def _floor(diag, out):
     """``diag`` with the small diagonal floor of :func:`moorline.newton.factorised`."""
     big = 0.0
@@ -454,7 +454,7 @@ def _floor(diag, out):
                 out[i, p, p] -= floor
 
 
-@kernel
+@unmanaged
 def _model_change(seg, length, tau, tension, assumed, change, c_d, c_u, k):
     """Nodal force and dF/dy change of the segments modelled in the state ``assumed``
     instead of their own (:func:`moorline.forces.tension.tension_model_change`)."""
