@@ -355,10 +355,10 @@ def system_rows(tmp: Path, repeat: int, duration: float = 60.0) -> None:
 
 def compare(baseline: Path, args, rounds: int = 7) -> None:
     """Per doStep at 0.1 s (whole, floor, solver, glue), this tree's FMU against one
-    bundling ``baseline``, runs alternated: the medians and the least of ``rounds`` (each
-    column's own least: a shared machine only ever adds time); with ``--system`` the same
-    for MooringSystem.fmu on oc4-semi (bench_system's motion, 30 s), all outputs read and
-    force and moment only."""
+    bundling ``baseline``, runs alternated: each column's median over ``rounds``, and the
+    fastest round (the one of least whole, all its columns: they add up, and a shared
+    machine only ever adds time); with ``--system`` the same for MooringSystem.fmu on
+    oc4-semi (bench_system's motion, 30 s), all outputs read and force and moment only."""
     x0 = load_config(args.config).fairlead
     times = 0.1 * np.arange(int(round(args.duration / 0.1)) + 1)
     positions = fairlead_positions(Surge(args.amplitude, args.period), x0, times)
@@ -407,8 +407,10 @@ def _compare_rows(fmus: dict, rounds: int, cost_of) -> None:
     print(f"{'':>10} {'':>6} {'RTF':>7} {'whole':>9} {'floor':>9} {'solver':>9} "
           f"{'glue':>9}")
     for name, values in rows.items():
-        for label, reduce in (("median", np.median), ("least", np.min)):
-            whole, base, solver, glue = reduce(np.array(values), axis=0) * 1e6
+        values = np.array(values)
+        for label, row in (("median", np.median(values, axis=0)),
+                           ("best", values[np.argmin(values[:, 0])])):
+            whole, base, solver, glue = row * 1e6
             print(f"{name:>10} {label:>6} {0.1e6 / whole:7.1f} {whole:6.1f} us "
                   f"{base:6.1f} us {solver:6.1f} us {glue:6.1f} us")
     first, *others = outputs.values()
@@ -433,6 +435,8 @@ def main(argv=None) -> None:
                              "that of an FMU bundling another moorline package folder "
                              "(e.g. an older checkout's moorline/); MooringSystem.fmu's too "
                              "with --system")
+    parser.add_argument("--rounds", type=int, default=7,
+                        help="rounds of each FMU with --baseline (default %(default)s)")
     parser.add_argument("--cpu", action="store_true",
                         help="time by the process's CPU time instead of the wall clock")
     args = parser.parse_args(argv)
@@ -440,7 +444,7 @@ def main(argv=None) -> None:
         CLOCK[0] = time.process_time
         print("times are the process's CPU time (--cpu)")
     if args.baseline:
-        return compare(Path(args.baseline), args)
+        return compare(Path(args.baseline), args, args.rounds)
 
     x0 = load_config(args.config).fairlead
     surge = Surge(args.amplitude, args.period)

@@ -33,7 +33,8 @@ class LineResult:
 
     A result made by :func:`line_result` computes the TDP and the embedded lengths when one
     of them is first read (from its own copies of the solution): a time loop that reads only
-    the end forces does not pay for them. It pickles, compares and copies as any other.
+    the end forces does not pay for them, one that reads the TDP (an FMU) not for the
+    embedded lengths. It pickles, compares and copies as any other.
     It is a frozen value: its fields cannot be rebound (``dataclasses.replace`` makes a
     changed copy).
     """
@@ -52,12 +53,26 @@ class LineResult:
     velocities: np.ndarray | None = field(default=None, repr=False)
 
     def __getattr__(self, name: str):
-        # reached only for an attribute not yet in __dict__: a derived field still pending
+        # reached only for an attribute not yet in __dict__: a derived field still pending.
+        # The touchdown point is computed alone when it is asked for first (an FMU serves
+        # it after every step, never the embedded lengths); the embedded lengths use the
+        # segment lengths computed with it. The numpy reference gives all four at once.
         if name in _DERIVED:
-            pending = self.__dict__.pop("_pending", None)
+            own = self.__dict__
+            pending = own.get("_pending")
             if pending is not None:
-                self.__dict__.update(zip(_DERIVED, _derived(*pending)))
-                return self.__dict__[name]
+                if name in _TOUCHDOWN and "_length" not in own:
+                    computed = _touchdown(*pending)
+                    if computed is not None:
+                        own["_length"], own["tdp_position"], own["tdp_force"] = computed
+                        return own[name]
+                del own["_pending"]
+                length = own.pop("_length", None)
+                if length is None:
+                    own.update(zip(_DERIVED, _derived(*pending)))
+                else:
+                    own.update(zip(_EMBEDDED, _embedded(length, pending[3], pending[4])))
+                return own[name]
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def __getstate__(self) -> dict:
@@ -185,8 +200,15 @@ def line_result(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarr
     return result
 
 
-#: The fields of a :class:`LineResult` that :func:`_derived` computes.
-_DERIVED = ("tdp_position", "tdp_force", "embedded_length", "embedded_unstretched_length")
+#: The fields of a :class:`LineResult` that :func:`_derived` computes: the touchdown
+#: point's (:func:`_touchdown`) and the embedded lengths (:func:`_embedded`).
+_TOUCHDOWN = ("tdp_position", "tdp_force")
+_EMBEDDED = ("embedded_length", "embedded_unstretched_length")
+_DERIVED = _TOUCHDOWN + _EMBEDDED
+#: The module name of this copy's derived-fields kernel (an FMU loads the package under a
+#: name of its own, and the host may have imported another moorline whose warm flag says
+#: nothing about this one).
+_KERNEL = __package__ + ".kernels.derived"
 #: The defaults of its optional fields.
 _DEFAULTS = {f.name: f.default for f in fields(LineResult) if f.name in
              ("iterations", "residual", "time", "velocities")}
@@ -202,14 +224,29 @@ def _derived(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarray,
     compiled it (every simulator of the numba backend), else from :func:`_derived_numpy`
     (the reference, bit for bit the same); the embedded lengths are numpy's dot products.
     """
-    # this copy's kernels (an FMU loads the package under its own name, and the host may
-    # have imported another moorline whose warm flag says nothing about this one)
-    compiled = _modules.get(__package__ + ".kernels.derived")
-    if compiled is None or not compiled.WARM:
+    computed = _touchdown(positions, tension, node_force, fraction, unstretched, mudline)
+    if computed is None:
         return _derived_numpy(positions, tension, node_force, fraction, unstretched, mudline)
-    length, tdp, tdp_force = compiled.line_tdp(positions, tension, node_force, mudline)
-    return (tdp, tdp_force, float(np.dot(length, fraction)),
-            float(np.dot(unstretched, fraction)))
+    length, tdp, tdp_force = computed
+    return (tdp, tdp_force, *_embedded(length, fraction, unstretched))
+
+
+def _touchdown(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarray,
+               fraction: np.ndarray, unstretched: np.ndarray, mudline: float):
+    """The segment lengths, the TDP position and the force there from the compiled kernel
+    :func:`moorline.kernels.derived.line_tdp` (the arguments of :func:`line_result`); None
+    until :func:`moorline.kernels.cache.warm` has compiled it (then :func:`_derived_numpy`
+    is the way)."""
+    compiled = _modules.get(_KERNEL)
+    if compiled is None or not compiled.WARM:
+        return None
+    return compiled.line_tdp(positions, tension, node_force, mudline)
+
+
+def _embedded(length: np.ndarray, fraction: np.ndarray, unstretched: np.ndarray):
+    """The embedded stretched and unstretched lengths [m]: numpy's dot products of the
+    segment lengths and the unstretched lengths with the embedded fractions."""
+    return float(np.dot(length, fraction)), float(np.dot(unstretched, fraction))
 
 
 def _derived_numpy(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarray,
@@ -227,7 +264,7 @@ def _derived_numpy(positions: np.ndarray, tension: np.ndarray, node_force: np.nd
     """
     delta = positions[1:] - positions[:-1]          # as SegmentGeometry.of
     length = np.sqrt(np.einsum("ij,ij->i", delta, delta))
-    embedded = float(np.dot(length, fraction)), float(np.dot(unstretched, fraction))
+    embedded = _embedded(length, fraction, unstretched)
     j = _last_crossing(positions[:, 2], mudline)
     if j is None:
         return (positions[0].copy(), node_force[0].copy(), *embedded)

@@ -299,6 +299,22 @@ def test_fmu_equals_path_reference(fmu, times):
     assert_close(actual, expected, rel=1e-9)
 
 
+def test_outputs_through_fmpy_hash_as_the_direct_computation(fmu):
+    """Every output after every doStep through fmpy (all of them read each step, the
+    touchdown point included) is the direct computation's bit for bit: the SHA-256 of the
+    run's outputs is the same (the slave serves what the engine's result holds, in no other
+    arithmetic); a second instance in the same process repeats it."""
+    import hashlib
+
+    times = uniform_times(0.1, FAST.duration)
+    positions = FAST.positions(x0_of(OTHER_CASE), times)
+    expected = path_reference(OTHER_CASE, times, positions)
+    digests = {hashlib.sha256(run_fmu(fmu, times, positions, config=OTHER_CASE).tobytes())
+               .hexdigest() for _ in range(2)}
+    assert digests == {hashlib.sha256(expected.tobytes()).hexdigest()}
+    assert np.ptp(expected[:, OUTPUTS.index("tdp_x")]) > 0.0   # the touchdown point moves
+
+
 @pytest.mark.parametrize("scheme", [{"scheme": "newmark"},
                                     {"scheme": "generalized-alpha", "rho_inf": 0.8,
                                      "newton_tolerance": 1e-8}], ids=["newmark", "alpha-0.8"])
@@ -355,13 +371,13 @@ def test_touchdown_outputs_read_when_asked_are_those_of_the_last_step(fmu):
     at = [OUTPUTS.index(n) for n in ("tdp_x", "tdp_y", "tdp_z", "tdp_tension")]
     line = FmuInstance(fmu, config=CASE)
     results = fmu.package().results               # the bundled copy's
-    derived, computed = results._derived, []
+    derived, computed = results._touchdown, []
 
     def counted(*args):
         computed.append(1)
         return derived(*args)
 
-    results._derived = counted
+    results._touchdown = counted
     try:
         for k in range(1, len(times)):
             line.set_inputs(positions[k - 1])
@@ -374,7 +390,7 @@ def test_touchdown_outputs_read_when_asked_are_those_of_the_last_step(fmu):
                 state = line.slave.getFMUstate()      # the touchdown point never asked for
                 k_state = k
     finally:
-        results._derived = derived
+        results._touchdown = derived
     assert len(computed) == (len(times) - 1) // 7 + 1    # the asked steps and the state
     line.slave.setFMUstate(state)
     np.testing.assert_array_equal(line.outputs(), reference[k_state])

@@ -62,10 +62,11 @@ def test_warmed_kernels_compute_the_derived_fields(monkeypatch):
 
 
 def captured_states(model, steps, monkeypatch):
-    """The arguments of ``_derived`` of every result of a 6 m / 10 s surge."""
+    """The arguments of ``_derived`` (a result's pending solution) of every result of a
+    6 m / 10 s surge."""
     seen = []
-    real = results._derived
-    monkeypatch.setattr(results, "_derived", lambda *a: seen.append(a) or real(*a))
+    real = results._touchdown
+    monkeypatch.setattr(results, "_touchdown", lambda *a: seen.append(a) or real(*a))
     sim = LineSimulator(model, backend="numba")
     x0 = sim.initialise().positions[-1].copy()
     for k in range(1, steps + 1):
@@ -74,6 +75,25 @@ def captured_states(model, steps, monkeypatch):
         res.tdp_position
     monkeypatch.undo()
     return seen
+
+
+def test_the_touchdown_point_read_first_is_computed_without_the_embedded_lengths(case):
+    """A result whose TDP is read first computes it alone (what an FMU serves); the embedded
+    lengths read later, or first on another result of the same state, are the same bits."""
+    warm()
+    sim = LineSimulator(case("A"), backend="numba")
+    x0 = sim.initialise().positions[-1].copy()
+    res = sim.advance(0.1, x0 + [0.5, 0.0, 0.0])
+    twin = results.line_result(*res.__dict__["_pending"])
+    tdp_first = [res.tdp_position, res.tdp_force, res.tdp_tension]
+    assert "embedded_length" not in res.__dict__ and "_pending" in res.__dict__
+    lengths = [res.embedded_length, res.embedded_unstretched_length]
+    assert "_pending" not in res.__dict__ and "_length" not in res.__dict__
+    embedded_first = [twin.embedded_length, twin.embedded_unstretched_length]
+    assert np.array(lengths).tobytes() == np.array(embedded_first).tobytes()
+    for a, b in zip(tdp_first, [twin.tdp_position, twin.tdp_force, twin.tdp_tension]):
+        assert np.asarray(a).tobytes() == np.asarray(b).tobytes()
+    assert lengths[0] > 0.0
 
 
 @pytest.mark.parametrize("name", ["A", "D"])

@@ -71,6 +71,24 @@ def test_state_restore_repeats_bit_for_bit():
     assert first[-1].time == pytest.approx(2.0)
 
 
+def test_a_checkpoint_restored_repeats_the_steps_after_it_bit_for_bit():
+    """checkpoint() (the FMU's before each step, no copies) stays the state it was taken
+    at while the simulator goes on; set_state of it repeats the steps bit for bit."""
+    sim = SystemSimulator(load_system("oc4-semi"))
+    sim.initialise()
+    path = harmonic("x", 4.0, 12.0)
+    _run(sim, path, 0.4, 0.2)
+    mark = sim.checkpoint()
+    assert mark.time == pytest.approx(0.4)
+    first = [sim.advance_path(0.4 + 0.2 * k, path) for k in range(1, 4)]
+    assert mark.time == pytest.approx(0.4) and sim.time == pytest.approx(1.0)
+    sim.set_state(mark)
+    again = [sim.advance_path(0.4 + 0.2 * k, path) for k in range(1, 4)]
+    for a, b in zip(first, again):
+        np.testing.assert_array_equal(a.force, b.force)
+        np.testing.assert_array_equal(a.lines[2].result.positions, b.lines[2].result.positions)
+
+
 def test_advance_with_pose_rates_and_failed_call_leaves_state():
     """advance(time, pose, rate) moves every fairlead; a pose out of reach raises a
     ConfigError naming the line and leaves every line where it was."""

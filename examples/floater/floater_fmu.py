@@ -274,10 +274,6 @@ def make_engine(moorline):
             self.load = np.array(positions, float)
             return self._result()
 
-        def check_inputs(self, positions) -> None:
-            if not np.all(np.isfinite(positions)):
-                raise ValueError("loads must be finite")
-
         def advance(self, time: float, positions, velocities):
             self.state = integrate(self.model, self.state, time, self.load, positions,
                                    self.dt_max)

@@ -77,9 +77,10 @@ class Engine(Protocol):
     ``load_model(source) -> model`` (raises on a bad config);
     ``default_inputs(model) -> ndarray``: the position inputs at rest;
     ``Engine(params, model)``; then ``initialise(positions, time) -> result``,
-    ``check_inputs(positions)`` (raises when the model cannot be driven there),
     ``advance(time, positions, velocities) -> result`` (C1 path from the present state;
-    the end point's positions and velocities as lists of floats),
+    the end point's positions and velocities as lists of floats; raises ValueError,
+    e.g. a ConfigError, when the model cannot be driven there, RuntimeError or
+    ArithmeticError when its solver fails: the step is then discarded),
     ``time``, ``retime(time)``, ``get_state()`` (a copy), ``set_state(state)``,
     optionally ``checkpoint()`` (the present state, cheaply, before a step) and
     ``restore(checkpoint)`` (after a failed step; without them get_state/set_state are used),
@@ -182,6 +183,11 @@ class ChannelSlave(Fmi2Slave):
         n = len(vr_of)
         self._values = [0.0] * n
         self._position_vrs = tuple(vr_of[c.name] for c in self._positions)
+        self._position_slice = _slice_of(self._position_vrs)
+        # the position inputs' references as pythonfmu hands them over (set_real's fast
+        # path, which writes them as a slice of the table)
+        self._position_list = (list(self._position_vrs) if self._position_slice is not None
+                               else None)
         padding = iter(range(n, n + len(self._positions)))
         self._velocity_vrs = tuple(next(padding) if v is None else vr_of[v.name]
                                    for v in table.velocities)
@@ -198,6 +204,11 @@ class ChannelSlave(Fmi2Slave):
         self._read_lazy_values = table.reader(self._lazy)
         self._lazy_set = frozenset(self._lazy_vrs)
         self._due = None        # the last step's result while its lazy outputs are unread
+        # the references of the last getReal of channels while stepping, and how to serve
+        # them again: a master asks for the same ones after every step
+        self._served: list | None = None
+        self._served_slice: slice | None = None
+        self._served_lazy = False
         self._input_vrs = frozenset(range(len(inputs)))
         self._connected_velocities = frozenset(vr for vr in self._velocity_vrs if vr < n)
         self._channel_vrs = frozenset(range(n))
@@ -333,11 +344,21 @@ class ChannelSlave(Fmi2Slave):
     # getters and setters: pythonfmu raises on a wrong value reference or type (fatal):
     # report an error instead and go on
     def get_real(self, vrs):
-        if self._channel_vrs.issuperset(vrs):    # the hot path: channels, from the table
+        if vrs == self._served and self._stepping:     # the master's loop: as last time
+            if self._served_lazy and self._due is not None:
+                self._read_lazy()
+            at = self._served_slice
+            return self._values[at] if at is not None else list(
+                map(self._values.__getitem__, vrs))
+        if self._channel_vrs.issuperset(vrs):    # channels, from the table
             if self._stale and not self._stepping and not self._input_vrs.issuperset(vrs):
                 self._initialised_outputs()
-            if self._due is not None and not self._lazy_set.isdisjoint(vrs):
+            lazy = not self._lazy_set.isdisjoint(vrs)
+            if lazy and self._due is not None:
                 self._read_lazy()
+            if self._stepping:
+                self._served, self._served_lazy = list(vrs), lazy
+                self._served_slice = _slice_of(tuple(vrs))
             return list(map(self._values.__getitem__, vrs))
         return self._guarded_get(super().get_real, vrs, math.nan)
 
@@ -351,7 +372,16 @@ class ChannelSlave(Fmi2Slave):
         return self._guarded_get(super().get_boolean, vrs, False)
 
     def set_real(self, vrs, values):
-        if self._input_vrs.issuperset(vrs):      # the hot path: inputs, into the table
+        if vrs == self._position_list and self._all_inputs_set and self._stepping:
+            try:                                 # the master's loop: the position inputs
+                new = list(map(float, values))
+            except (TypeError, ValueError):      # redone below, reporting the bad one
+                pass
+            else:
+                if len(new) == len(vrs):
+                    self._values[self._position_slice] = new
+                    return
+        if self._input_vrs.issuperset(vrs):      # inputs, into the table
             own = self._values
             try:
                 for vr, value in zip(vrs, values):
@@ -592,14 +622,17 @@ class ChannelSlave(Fmi2Slave):
         if not (isfinite(t0) and isfinite(h) and h > 0.0):
             return "the communication step must be finite and positive"
         values = self._values
-        inputs = list(map(values.__getitem__, self._position_vrs))
-        if not all(map(isfinite, inputs)):
+        at = self._position_slice
+        inputs = (values[at] if at is not None
+                  else list(map(values.__getitem__, self._position_vrs)))
+        # a sum is finite when every term is (one test; an overflow looks at each)
+        if not isfinite(sum(inputs)) and not all(map(isfinite, inputs)):
             k = next(k for k, value in enumerate(inputs) if not isfinite(value))
             return f"input {self._positions[k].name} = {inputs[k]!r} is not a finite number"
         velocities = None
         if self._velocities_set:
             velocities = list(map(values.__getitem__, self._velocity_vrs))
-            if not all(map(isfinite, velocities)):
+            if not isfinite(sum(velocities)) and not all(map(isfinite, velocities)):
                 return f"velocity inputs {velocities} are not finite numbers"
         history = self._history
         t_now = engine.time
@@ -618,11 +651,16 @@ class ChannelSlave(Fmi2Slave):
         except (ValueError, RuntimeError, ArithmeticError, np.linalg.LinAlgError) as exc:
             self._restore_to(saved)
             return f"inputs {target} at t = {t1!r} s: {exc}"
-        if not all(map(isfinite, outputs)):   # the lazy ones follow from these
+        # the lazy ones follow from these
+        if not isfinite(sum(outputs)) and not all(map(isfinite, outputs)):
             self._restore_to(saved)
             return f"inputs {target} at t = {t1!r} s: the solution is not finite"
         history.commit(entries)
-        _put(values, self._eager_vrs, self._eager_slice, outputs)
+        at = self._eager_slice
+        if at is not None:
+            values[at] = outputs
+        else:
+            _put(values, self._eager_vrs, None, outputs)
         self._due = result if self._lazy else None
         return ""
 

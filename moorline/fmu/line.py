@@ -133,10 +133,6 @@ class LineEngine:
     def initialise(self, positions: np.ndarray, time: float):
         return self.sim.initialise(positions, time=time)
 
-    def check_inputs(self, positions: np.ndarray) -> None:
-        """Raise ConfigError when the fairlead is out of the line's reach."""
-        self.sim.model.check_fairlead(positions, "fairlead")
-
     def advance(self, time: float, positions: np.ndarray, velocities: np.ndarray):
         return self.sim.advance(time, positions, velocity=velocities)
 

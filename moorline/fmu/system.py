@@ -135,13 +135,6 @@ class _SystemEngine(LineEngine):
     def initialise(self, positions: np.ndarray, time: float):
         return self.sim.initialise(positions, time=time)
 
-    def check_inputs(self, positions: np.ndarray) -> None:
-        """Raise ConfigError when a fairlead is out of its line's reach at this pose."""
-        system = self.sim.system
-        for i, (line, point) in enumerate(zip(system.lines,
-                                              system.fairlead_positions(positions))):
-            line.check_fairlead(point, f"lines[{i}].fairlead")
-
     def advance(self, time: float, positions, velocities):
         # arrays: the simulator's pose check takes its fast path on a float array
         return self.sim.advance(time, np.array(positions, dtype=float),
@@ -151,7 +144,7 @@ class _SystemEngine(LineEngine):
     def checkpoint(self):
         """The present state before a step, without copies (the system simulator's own
         snapshot: a line simulator never writes into a state it has made)."""
-        return self.sim._snapshot()
+        return self.sim.checkpoint()
 
     def restore(self, checkpoint) -> None:
         """Back to a :meth:`checkpoint` after a failed step (the simulator leaves its lines

@@ -106,6 +106,7 @@ class InputHistory:
         if timing not in TIMINGS:
             raise ValueError(f"input_timing {timing!r} is not one of {TIMINGS}")
         self.timing = timing
+        self._late = timing == END_OF_STEP
         self.entries: list[tuple[float, list[float], list[float] | None]] = []
         #: a step was committed since :meth:`start`
         self.stepped = False
@@ -131,11 +132,20 @@ class InputHistory:
         entries : list  the history after the step (give it to :meth:`commit`).
         """
         p = list(map(float, position))
-        v = None if velocity is None else list(map(float, velocity))
         t1 = t0 + h
-        late = self.timing == END_OF_STEP
+        late = self._late
         at = t1 if late else t0
         limit = at - SAME_TIME
+        if velocity is None and not late:
+            # the usual step (standard timing, positions only, a time after the history's):
+            # the quadratic through the last two points and this one, what the loop below
+            # gives when HISTORY is 3 and the kept times ascend
+            old = self.entries
+            if len(old) >= 2 and old[-2][0] < old[-1][0] < limit:
+                a, b = old[-2], old[-1]
+                target, end_velocity = _lagrange_floats([a[0], b[0], at], [a[1], b[1], p], t1)
+                return target, end_velocity, [a, b, (at, p, None)]
+        v = None if velocity is None else list(map(float, velocity))
         entries = []
         for entry in self.entries:
             if entry[0] < limit:

@@ -186,7 +186,7 @@ class SystemSimulator:
             if loads is not None:
                 return self._assemble(time, pose, rate, *loads)
         points, velocities, _ = self._motion(pose, rate, _ZERO6)
-        states = tuple(sim.state for sim in self.lines)     # to go back to (_snapshot)
+        states = tuple(sim.state for sim in self.lines)     # to go back to (see checkpoint)
         results = []
         try:
             if rate is _ZERO6:
@@ -225,7 +225,7 @@ class SystemSimulator:
             if done is not None:
                 force, moment, (pose, rate, _) = done
                 return self._assemble(time, pose, rate, force, moment)
-        states = tuple(sim.state for sim in lines)     # to go back to (see _snapshot)
+        states = tuple(sim.state for sim in lines)     # to go back to (see checkpoint)
         paths = _FairleadPaths(path, self._motion)
         results = []
         try:
@@ -241,16 +241,18 @@ class SystemSimulator:
         return self._finish(time, pose, rate, results)
 
     # ---------------------------------------------------------------- internals
-    def _snapshot(self) -> SystemState:
-        """The state to go back to if a call fails: the lines' states themselves, not
-        copies (a line simulator never writes into a state it has made; ``set_state``
-        copies them when it restores); the pose arrays are replaced, never written."""
+    def checkpoint(self) -> SystemState:
+        """The present state, cheaply, to go back to with :meth:`set_state` if a later call
+        fails (an FMU's before each step): the lines' states themselves, not copies (a line
+        simulator never writes into a state it has made; ``set_state`` copies them when it
+        restores); the pose arrays are replaced, never written. The caller must not write
+        into it (:meth:`get_state` gives a copy of one's own)."""
         return SystemState(self.time, self._pose, self._rate,
                            tuple(sim.state for sim in self.lines))
 
     def _roll_back(self, states) -> None:
         """Back to the lines' ``states`` taken at the start of a failed call (as
-        :meth:`_snapshot`, made only when a call fails)."""
+        :meth:`checkpoint`, made only when a call fails)."""
         self.set_state(SystemState(states[0].time, self._pose, self._rate, states))
 
     def _finish(self, time, pose, rate, results) -> SystemResult:
