@@ -73,52 +73,62 @@ def real_time_factors() -> None:
 def breakdown() -> None:
     """Where one ``advance_path`` of Case A goes (40 s at dt_max 0.1 s, one internal step
     per call), CPU time (a shared machine's other jobs add to wall time, not to it): the
-    run as it is, and the same run with the compiled call replaced by a stub that hands
-    back the recorded outcomes (the Python around it alone; the compiled call with its
-    dispatch is the difference)."""
-    import moorline.kernels.step as compiled
+    run as it is, and the same run with the compiled call (``kernels.advance.along_path``:
+    the path, the reach check and the steps) replaced by a stub that hands back the
+    recorded outcomes (the Python around it alone, the stub's copies of the recorded
+    arrays included; the compiled call with its dispatch is the difference); and the same
+    for ``advance(t, position, velocity)`` as the FMU calls it (the Hermite path,
+    ``kernels.advance.to_point``)."""
+    import moorline.kernels.advance as compiled
     model = load_config("xiong2016-A")
-    sim = LineSimulator(model, backend="numba")
-    path = SURGE.path(sim.initialise().positions[-1])
-    saved = sim.get_state()
-    kernel, outcomes = compiled.advance_steps, []
+    for name, written in (("along_path", (6, 7)), ("to_point", (12, 13))):
+        sim = LineSimulator(model, backend="numba")
+        path = SURGE.path(sim.initialise().positions[-1])
+        targets = [[v.tolist() for v in path(0.1 * k)[:2]] for k in range(1, 401)]
+        saved = sim.get_state()
+        kernel, outcomes = getattr(compiled, name), []
 
-    def recording(*args):
-        outcome = kernel(*args)
-        outcomes.append((args[10].copy(), args[11].copy(), args[12].copy(), args[13].copy(),
-                         outcome))
-        return outcome
+        def recording(*args):
+            outcome = kernel(*args)
+            outcomes.append(([args[i].copy() for i in written], outcome))
+            return outcome
 
-    def replaying(*args):
-        out, node_force, tension, fraction, outcome = next(replay)
-        args[10][...], args[11][...], args[12][...], args[13][...] = (out, node_force,
-                                                                     tension, fraction)
-        return outcome
+        def replaying(*args):
+            arrays, outcome = next(replay)
+            for i, array in zip(written, arrays):
+                args[i][...] = array
+            return outcome
 
-    def timed(stub=None) -> float:
-        sim.set_state(saved)
-        if stub is not None:
-            compiled.advance_steps = stub
-        try:
-            t0 = time.process_time()
-            for k in range(1, 401):
-                sim.advance_path(0.1 * k, path)
-            return time.process_time() - t0
-        finally:
-            compiled.advance_steps = kernel
+        def timed(stub=None) -> float:
+            sim.set_state(saved)
+            if stub is not None:
+                setattr(compiled, name, stub)
+            try:
+                t0 = time.process_time()
+                if name == "along_path":
+                    for k in range(1, 401):
+                        sim.advance_path(0.1 * k, path)
+                else:
+                    for k, (position, velocity) in enumerate(targets, start=1):
+                        sim.advance(0.1 * k, position, velocity)
+                return time.process_time() - t0
+            finally:
+                setattr(compiled, name, kernel)
 
-    timed(recording)
-    work = sim.stats.evaluations / 400, sim.stats.factorisations / 400
-    total = python = float("inf")
-    for _ in range(REPEATS + 2):
-        total = min(total, timed())
-        replay = iter(outcomes)
-        python = min(python, timed(replaying))
-    per = 1e6 / 400
-    print(f"\nCase A, one advance_path (one internal step; CPU time, best of {REPEATS + 2}): "
-          f"{total * per:.1f} us = compiled call {(total - python) * per:.1f} us (with its "
-          f"dispatch) + Python {python * per:.1f} us (path, reach check, state, result); "
-          f"{work[0]:.2f} evaluations and {work[1]:.2f} factorisations per step")
+        timed(recording)
+        work = sim.stats.evaluations / 400, sim.stats.factorisations / 400
+        total = python = float("inf")
+        for _ in range(REPEATS + 2):
+            total = min(total, timed())
+            replay = iter(outcomes)
+            python = min(python, timed(replaying))
+        per = 1e6 / 400
+        call = "advance_path (Surge)" if name == "along_path" else \
+            "advance(t, position, velocity) (Hermite)"
+        print(f"\nCase A, one {call} (one internal step; CPU time, best of {REPEATS + 2}): "
+              f"{total * per:.1f} us = compiled call {(total - python) * per:.1f} us (with its "
+              f"dispatch) + Python {python * per:.1f} us (state, result, checks); "
+              f"{work[0]:.2f} evaluations and {work[1]:.2f} factorisations per step")
 
 
 def scaling() -> None:

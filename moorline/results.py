@@ -200,6 +200,22 @@ def line_result(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarr
     return result
 
 
+def compiled_result(positions: np.ndarray, velocities: np.ndarray, tension: np.ndarray,
+                    fairlead_force: np.ndarray, anchor_force: np.ndarray, pending: tuple,
+                    iterations: int, residual: float, time: float) -> LineResult:
+    """The :class:`LineResult` of :func:`line_result` (``owned``) from arrays that are the
+    result's own already (the compiled advance writes its copies,
+    :mod:`moorline.kernels.advance`): the shown fields as given, ``pending`` the
+    arguments of :func:`_derived` (positions, tension, node force, fraction,
+    unstretched, mudline), written by nobody later."""
+    result = LineResult.__new__(LineResult)
+    result.__dict__.update(positions=positions, segment_tension=tension,
+                           fairlead_force=fairlead_force, anchor_force=anchor_force,
+                           iterations=iterations, residual=residual, time=time,
+                           velocities=velocities, _pending=pending)
+    return result
+
+
 #: The fields of a :class:`LineResult` that :func:`_derived` computes: the touchdown
 #: point's (:func:`_touchdown`) and the embedded lengths (:func:`_embedded`).
 _TOUCHDOWN = ("tdp_position", "tdp_force")

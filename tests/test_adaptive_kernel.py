@@ -16,6 +16,7 @@ from moorline.mesh import discretise
 from moorline.motions import Harmonic, MotionTable, Surge
 
 adaptive = pytest.importorskip("moorline.kernels.adaptive")
+paths = pytest.importorskip("moorline.kernels.paths")
 DATA = Path(__file__).parent / "data"
 
 
@@ -35,9 +36,9 @@ def test_hermite_is_the_fairlead_paths_bit_for_bit():
         t0 = float(rng.uniform(0, 100))
         t1 = t0 + float(rng.uniform(1e-3, 0.2))
         path = FairleadPath(t0, t1, *(rng.normal(size=3) * 50 for _ in range(4)))
-        packed = adaptive.pack_path(path)
+        packed = paths.pack_path(path)
         for t in (t0 + float(rng.uniform(0, t1 - t0)), t1):
-            adaptive.hermite(packed, t, motion)
+            paths.hermite(packed, t, motion)
             assert np.array_equal(motion, np.array(path(t)))
 
 
@@ -47,18 +48,18 @@ def test_hermite_is_the_fairlead_paths_bit_for_bit():
 def test_motion_paths_are_the_motions_bit_for_bit(motion):
     """The compiled Surge and Harmonic paths are theirs (ramp included), bit for bit."""
     path = motion.path((-280.0, 3.0, -10.0))
-    packed = adaptive.pack_path(path)
+    packed = paths.pack_path(path)
     out = np.empty((3, 3))
     for t in np.concatenate([np.random.default_rng(7).uniform(-1.0, 30.0, 300), [0.0]]):
-        adaptive.fairlead_motion(packed, float(t), out)
+        paths.fairlead_motion(packed, float(t), out)
         assert np.array_equal(out, np.array(path(float(t))))
 
 
 def test_other_paths_run_the_python_controller():
     """A path the kernel does not know (a MotionTable's, any callable) packs to None."""
     table = MotionTable(np.array([0.0, 1.0, 2.0]), np.zeros((3, 3)), relative=True)
-    assert adaptive.pack_path(table.path((0.0, 0.0, 0.0))) is None
-    assert adaptive.pack_path(lambda t: None) is None
+    assert paths.pack_path(table.path((0.0, 0.0, 0.0))) is None
+    assert paths.pack_path(lambda t: None) is None
 
 
 @pytest.mark.parametrize("n", [1, 3, 7, 8, 9, 127, 128, 129, 300, 1000, 2280])

@@ -12,6 +12,7 @@ with identical solver counts and series within 1e-9 of each quantity's scale (me
 from __future__ import annotations
 
 import importlib.util
+import math
 import subprocess
 import sys
 from dataclasses import replace
@@ -382,34 +383,54 @@ class _StepByStep(LineSimulator):
         return super()._newton_step(state, t1, path, damped_after)
 
 
-@pytest.mark.parametrize("deck, output_dt", [("catenary", 0.1), ("catenary", 0.35),
-                                             ("D", 0.35)])
-def test_compiled_advance_is_the_step_by_step_loop_bit_for_bit(case, deck, output_dt,
+@pytest.mark.parametrize("deck, output_dt, mode", [
+    ("catenary", 0.1, "path"), ("catenary", 0.35, "path"), ("D", 0.35, "path"),
+    ("catenary", 0.1, "hermite"), ("catenary", 0.35, "linear"), ("D", 0.35, "hermite")])
+def test_compiled_advance_is_the_step_by_step_loop_bit_for_bit(case, deck, output_dt, mode,
                                                                 monkeypatch):
-    """All the internal steps of an advance in one compiled call give what the loop of one
-    compiled step per internal step gives, bit for bit, with the same solver work: with
-    retried steps (the catenary deck has four in 20 s at 0.1 s outputs, one at 0.35 s; the
+    """All the internal steps of an advance in one compiled call (the fairlead's path, its
+    reach check and the steps: moorline.kernels.advance) give what the loop of one compiled
+    step per internal step gives, bit for bit, with the same solver work: with retried
+    steps (the catenary deck has four in 20 s at 0.1 s outputs, one at 0.35 s; the
     compiled call hands the failed step to the Python retry and goes on after it) and with
-    several steps per call (0.35 s outputs at dt_max 0.1 s: four steps)."""
-    from moorline.kernels import step
+    several steps per call (0.35 s outputs at dt_max 0.1 s: four steps); along a path
+    (``advance_path``), and told the fairlead at each output with its velocity (the
+    Hermite path of ``advance``) or without (the chord)."""
+    from moorline.kernels import advance, step
     make, motion, duration, _ = RUN_DECKS[deck]
     model = make(case)
-    runs, calls, kernel = [], [], step.advance_steps
+    runs, calls = [], []
+    along, to_point, steps = advance.along_path, advance.to_point, step.advance_steps
 
-    def counted(*args):
-        calls.append(len(args[1]) - 1)          # the steps of the call
-        return kernel(*args)
+    def counted(kernel, first):
+        def call(*args):
+            if first is None:                   # advance_steps: the steps of the call
+                calls.append(len(args[1]) - 1)
+            else:                               # an entry of kernels.advance: its span
+                calls.append(math.ceil((args[2] - args[1]) / args[3] * (1 - 1e-12)))
+            return kernel(*args)
+        return call
 
-    monkeypatch.setattr(step, "advance_steps", counted)
+    monkeypatch.setattr(advance, "along_path", counted(along, True))
+    monkeypatch.setattr(advance, "to_point", counted(to_point, True))
+    monkeypatch.setattr(step, "advance_steps", counted(steps, None))
     for cls in (LineSimulator, _StepByStep):
         sim = cls(model, backend="numba")
         path = motion.path(sim.initialise().positions[-1])
         rows = []
         for k in range(1, int(round(20.0 / output_dt)) + 1):
-            res = sim.advance_path(k * output_dt, path)
+            t = k * output_dt
+            if mode == "path":
+                res = sim.advance_path(t, path)
+            else:
+                position, velocity, _ = path(t)
+                res = sim.advance(t, position.tolist(),
+                                  None if mode == "linear" else velocity.tolist())
             rows.append(np.concatenate([res.positions.ravel(), res.velocities.ravel(),
                                         res.segment_tension, res.fairlead_force,
                                         res.anchor_force, res.tdp_position,
+                                        [res.embedded_length, res.iterations, res.residual,
+                                         res.time, sim.state.time],
                                         sim.state.accelerations.ravel(),
                                         sim.state.soil.ravel()]))
         runs.append((np.array(rows), sim.stats))

@@ -128,7 +128,7 @@ def controlled_steps(sim, state, time: float, path, compiled=None):
 
     With ``compiled`` (the call's path, where the compiled steps serve it: the numba
     backend, no step overridden) and that path one the kernel follows
-    (:func:`moorline.kernels.adaptive.pack_path`: a FairleadPath, a Surge or a Harmonic),
+    (:func:`moorline.kernels.paths.pack_path`: a FairleadPath, a Surge or a Harmonic),
     the loop runs compiled (:func:`moorline.kernels.adaptive.controlled_steps`, bit for
     bit this one) up to the end or to a step whose Newton iteration fails; that step is
     retried here with substeps and the compiled loop goes on after it.
@@ -179,8 +179,8 @@ class _CompiledLoop:
     @classmethod
     def of(cls, sim, path) -> "_CompiledLoop | None":
         """The loop along ``path``, None if the kernel does not follow it."""
-        from ..kernels import adaptive
-        packed = adaptive.pack_path(path)
+        from ..kernels.paths import pack_path
+        packed = pack_path(path)
         return None if packed is None else cls(sim, packed)
 
     def __init__(self, sim, path: np.ndarray):

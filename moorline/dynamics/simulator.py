@@ -156,10 +156,13 @@ class LineSimulator:
         if self.backend == "numba":
             from ..kernels.cache import warm
             from ..kernels.dynamics import CompiledStepper
+            from ..kernels.dynamics import CompiledAdvance
             warm()              # compile (or load) here, not in the first step
             self._step = CompiledStepper(self.forces.line)
+            self._compiled = CompiledAdvance(self._step, model)
         else:
             self._step = functools.partial(newton_step, self.forces)
+            self._compiled = None
         self._max_step = MAX_STEP * float(np.min(self.mesh.length))
         plain = StepSettings(self.tolerance, self.max_iterations, self._max_step)
         self._settings = (plain, replace(plain, damped_after=DAMPED_AFTER))
@@ -168,7 +171,6 @@ class LineSimulator:
         self._mudline = float(model.environment.mudline)
         self._state: SimulatorState | None = None
         self._result: LineResult | None = None
-        self._fairlead_velocity = np.zeros(3)
         self.stats = SolverStats()
 
     # ---------------------------------------------------------------- public API
@@ -181,7 +183,6 @@ class LineSimulator:
         soil = forces.soil if forces.soil is not None else np.zeros((self.mesh.n_segments, 3))
         self._state = SimulatorState(float(time), static.positions.copy(), zeros, zeros.copy(),
                                      soil.copy())
-        self._fairlead_velocity = np.zeros(3)
         self.stats = SolverStats()
         self._result = replace(static, time=float(time), velocities=zeros.copy())
         return self._result
@@ -208,7 +209,6 @@ class LineSimulator:
             raise ValueError(f"state has {state.positions.shape[0]} nodes; this line has "
                              f"{self.mesh.n_nodes}")
         self._state = state.copy()
-        self._fairlead_velocity = self._state.velocities[-1].copy()
         self._result = self._evaluate(self._state)
         return self._result
 
@@ -219,6 +219,17 @@ class LineSimulator:
         ``time`` is given, along the cubic Hermite path matching the velocity of the previous
         call's end and ``velocity`` at this one's.
         """
+        state = self._state
+        compiled = self._compiled
+        if (compiled is not None and state is not None and type(time) is float
+                and not self.adaptive and type(self)._newton_step is _NEWTON_STEP):
+            target = _xyz(fairlead)
+            end_velocity = target if velocity is None else _xyz(velocity)
+            if target is not None and end_velocity is not None:
+                result = compiled.to_point(self, state, time, target, end_velocity,
+                                           velocity is None)
+                if result is not None:
+                    return result
         state = self.state
         target = self.model.check_fairlead(fairlead, "fairlead")
         if not (math.isfinite(time) and time > state.time):
@@ -230,7 +241,7 @@ class LineSimulator:
             if v1.shape != (3,) or not all(map(math.isfinite, v1.tolist())):
                 raise ValueError(f"velocity {velocity!r} must be three finite numbers")
             path = FairleadPath(state.time, float(time), state.positions[-1], target,
-                                self._fairlead_velocity, v1)
+                                state.velocities[-1].copy(), v1)
         time = float(time)
         return self._follow(time, path, path(time))     # its end is the checked target
 
@@ -243,6 +254,13 @@ class LineSimulator:
         ConfigError  if the path's end point is out of the line's reach.
         ConvergenceError  if a step fails (see the class).
         """
+        state = self._state
+        compiled = self._compiled
+        if (compiled is not None and state is not None and type(time) is float
+                and not self.adaptive and type(self)._newton_step is _NEWTON_STEP):
+            result = compiled.along(self, state, time, path)
+            if result is not None:
+                return result
         self._require_started()
         end = path(time)
         self.model.check_fairlead(end[0], "fairlead")
@@ -270,10 +288,27 @@ class LineSimulator:
                 self.stats.took(span / n / pieces, pieces)
             last = (outcome.tension, outcome.node_force, outcome.embedded_fraction,
                     outcome.iterations, outcome.residual)
+        return self._adopt(state, *last, owned=owned)
+
+    def _adopt(self, state: SimulatorState, tension: np.ndarray, node_force: np.ndarray,
+               fraction: np.ndarray, iterations: int, residual: float,
+               owned: bool = False) -> LineResult:
+        """Make ``state`` the simulator's, with the result of its last step's (tension,
+        node force, embedded fraction, iterations, residual) (:meth:`_result_of`); the
+        result. (The end of every call that stepped: a system's compiled advance of all
+        its lines, :mod:`moorline.system.compiled`, ends each line's call here too.)"""
         self._state = state
-        self._fairlead_velocity = state.velocities[-1].copy()
-        self._result = self._result_of(state, *last, owned=owned)
+        self._result = self._result_of(state, tension, node_force, fraction, iterations,
+                                       residual, owned=owned)
         return self._result
+
+    @property
+    def _fairlead_velocity(self) -> np.ndarray:
+        """The fairlead's velocity at the end of the last call [m/s] (where the next
+        call's Hermite path starts): the state's."""
+        if self._state is None:
+            return np.zeros(3)
+        return self._state.velocities[-1].copy()
 
     def _require_started(self) -> None:
         if self._state is None:
@@ -286,7 +321,14 @@ class LineSimulator:
         so that states, results and work counts are those of the step-by-step loop, bit
         for bit. The final state and (tension, node force, embedded fraction, iterations,
         residual) of the last step."""
-        start, span = state.time, time - state.time
+        times, motions = self._equal_steps(state.time, time, path, end)
+        return self._compiled_from(state, times, motions, path)
+
+    def _equal_steps(self, start: float, time: float, path, end):
+        """The ends of the equal steps from ``start`` to ``time`` no longer than
+        ``dt_max`` (a list, ``time`` last) and the fairlead's motion (n, 3, 3) at each
+        (``end`` at ``time``)."""
+        span = time - start
         n = max(1, math.ceil(span / self.dt_max * (1 - 1e-12)))
         times = [start + span * k / n for k in range(n)]
         times.append(time)
@@ -294,11 +336,25 @@ class LineSimulator:
         for k in range(n):
             motion = path(times[k + 1]) if k < n - 1 else end
             motions[k, 0], motions[k, 1], motions[k, 2] = motion
+        return times, motions
+
+    def _compiled_from(self, state: SimulatorState, times: list, motions: np.ndarray,
+                       path, tried: tuple | None = None):
+        """The loop of :meth:`_compiled_steps` from ``state`` over the steps to
+        ``times[1:]`` along ``motions`` (``path`` for the retries); ``tried``: the outcome
+        of its first compiled call, made already (as
+        :meth:`moorline.kernels.dynamics.CompiledStepper.advance` returns it, its work not
+        counted yet)."""
+        n = len(times) - 1
+        span = times[-1] - state.time
         stats, stepper, first = self.stats, self._step, 0
         while True:
+            if tried is None:
+                tried = stepper.advance(self.scheme, state, times[first:], motions[first:],
+                                        self._settings[0])
             (converged, done, state, iterations, residual, evaluations, factorisations,
-             node_force, tension, fraction) = stepper.advance(
-                self.scheme, state, times[first:], motions[first:], self._settings[0])
+             node_force, tension, fraction) = tried
+            tried = None
             stats.evaluations += evaluations
             stats.factorisations += factorisations
             if done:
@@ -317,6 +373,22 @@ class LineSimulator:
                                outcome.embedded_fraction, outcome.iterations,
                                outcome.residual)
             first = failed
+
+    def _after_failure(self, state: SimulatorState, time: float, path, end,
+                       packed: np.ndarray, outcome) -> LineResult:
+        """The end of a call of :class:`~moorline.kernels.dynamics.CompiledAdvance` from
+        ``state`` to ``time`` along ``path`` (``end`` its value at ``time``) whose step
+        did not converge: ``packed`` the state at that step's start, ``outcome`` the
+        call's (status, steps done, iterations, residual, evaluations, factorisations).
+        The step is retried and the steps after it made as :meth:`_compiled_steps` does."""
+        _, done, iterations, residual, evaluations, factorisations = outcome
+        at = functools.partial(_memo, path, time, end)
+        times, motions = self._equal_steps(state.time, time, at, end)
+        reached = self._step.unpacked(times[done], packed, state.step, state.error)
+        state, last = self._compiled_from(
+            state, times, motions, at, (False, done, reached, iterations, residual,
+                                        evaluations, factorisations, None, None, None))
+        return self._adopt(state, *last, owned=True)
 
     def _step_with_retries(self, state: SimulatorState, t_next: float, path,
                            failed: ConvergenceError | None = None):
@@ -383,6 +455,22 @@ class LineSimulator:
 #: The step of :class:`LineSimulator` (a subclass or test that replaces it gets every
 #: step through its own instead of the compiled advance).
 _NEWTON_STEP = LineSimulator._newton_step
+
+
+def _xyz(value) -> list | tuple | None:
+    """``value`` as three floats where it is a list or tuple of three floats or a float
+    array of shape (3,) (what the compiled advance takes as it is); None for anything
+    else (the Python path converts and checks it)."""
+    kind = type(value)
+    if kind is list or kind is tuple:
+        if len(value) == 3:
+            x, y, z = value
+            if type(x) is float and type(y) is float and type(z) is float:
+                return value
+        return None
+    if kind is np.ndarray and value.shape == (3,) and value.dtype == np.float64:
+        return value.tolist()
+    return None
 
 
 def _memo(path, time: float, end, t: float):

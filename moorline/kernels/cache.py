@@ -47,7 +47,7 @@ def warm() -> float:
     """Compile or load every kernel once per process; the seconds it took (0 if done)."""
     if _warmed:
         return 0.0
-    from . import adaptive, derived
+    from . import adaptive, advance, derived, paths
     from .kinematics import body_point_motion
     from .loads import dynamic_loads, static_loads
     from .statics import solve_static
@@ -74,14 +74,14 @@ def warm() -> float:
     state[:4] = y
     control = np.array([1e-2, 1.0, 1e-4, 0.9, 4.0, 0.2, 0.1, 0.1, 1e-3, 1.0 / 12.0, 1.0,
                         -1.0 / 3.0])
-    path = np.zeros(adaptive.N_PATH)           # the fairlead held at (3, 0, 0) for 1 ms
-    path[[adaptive.T1, adaptive.TWO, adaptive.THREE, adaptive.P0, adaptive.P1]] = \
-        1e-3, 2.0, 3.0, 3.0, 3.0              # a Hermite path: the kernel types alike
+    path = paths.hermite_template()            # the fairlead held at (3, 0, 0) for 1 ms
+    path[[paths.T1, paths.P0, paths.P1]] = 1e-3, 3.0, 3.0
     adaptive.controlled_steps(state, 0.0, 1e-3, 0.0, 1.0, 1e-3, path,
                               control, np.ones(3), np.array([0.0, 0.0, 0.25, 0.5]),
                               np.array([1e-6, 0.0, 1.0, -1.0]), seg, node, par, cz, cvel,
                               np.zeros((2, 15, 3)), v.copy(), np.zeros(3), np.zeros(3),
                               np.zeros(3), s3(), *workspace(4))
+    advance.warm((seg, node, par, cz, cvel), workspace(4))
     z6 = np.zeros(6)
     body_point_motion(z6, z6.copy(), z6.copy(), np.zeros((2, 3)),
                       np.array([2, 1, 0], dtype=np.int64), np.empty((3, 2, 3)))
@@ -94,8 +94,9 @@ def warm() -> float:
 def _cached_kernels(extra=()):
     """(kernel, its numba cache) of every cached kernel of this package (and of the
     kernel modules ``extra``)."""
-    from . import adaptive, derived, kinematics, loads, lu, statics, step
-    for module in (loads, lu, step, statics, kinematics, derived, adaptive, *extra):
+    from . import adaptive, advance, derived, kinematics, loads, lu, paths, statics, step
+    for module in (loads, lu, step, statics, kinematics, derived, paths, adaptive, advance,
+                   *extra):
         for value in vars(module).values():
             cache = getattr(value, "_cache", None)
             if (getattr(cache, "_cache_path", None) is not None

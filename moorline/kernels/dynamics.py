@@ -13,6 +13,7 @@ import numpy as np
 from ..dynamics.schemes import Scheme
 from ..dynamics.state import SimulatorState
 from ..dynamics.step import StepOutcome, StepSettings
+from ..results import compiled_result
 from . import step as _kernels              # looked up per call: a test may stub its entries
 from .line import KernelLine, kernel_array
 
@@ -108,3 +109,114 @@ class CompiledStepper:
             return StepOutcome(False, None, iterations, residual, evaluations, factorisations)
         return StepOutcome(True, new, iterations, residual, evaluations, factorisations,
                            node_force, tension, fraction)
+
+
+class CompiledAdvance:
+    """:meth:`LineSimulator.advance_path` and :meth:`~LineSimulator.advance` with equal
+    steps in one call of :mod:`moorline.kernels.advance` (the path's motion and the reach
+    check compiled too), from the simulator's state to its new state and result (the
+    same values, bit for bit, as its step-by-step path: ``tests/test_kernels.py``).
+
+    A call it cannot make (a path it does not know, an end point out of reach, bad
+    inputs) returns None having changed nothing: the simulator then takes its Python
+    path, which says what is wrong. A step that does not converge goes on in the
+    simulator's retry loop (:meth:`LineSimulator._after_failure`).
+    """
+
+    def __init__(self, stepper: CompiledStepper, model):
+        from . import advance
+        from .paths import reach_of
+        self._kernels = advance
+        self.stepper = stepper
+        self.nodes = n = stepper.nodes
+        self._rows = advance.out_rows(n)
+        self._model = model
+        self._reach = reach_of(model)
+        self._fixed: tuple = (None, None, None, None)
+        self._path: tuple = (None, None)
+        line = stepper.line
+        advance.warm((line.seg, line.node, line.par, line.cz, line.cvel), stepper._workspace)
+
+    def _fixed_of(self, sim) -> np.ndarray:
+        """``fixed`` (:func:`moorline.kernels.advance.pack_fixed`) for the simulator's
+        scheme and settings (made again when one of them is rebound)."""
+        scheme, settings, model, fixed = self._fixed
+        if scheme is sim.scheme and settings is sim._settings[0] and model is sim.model:
+            return fixed
+        from .paths import reach_of
+        if sim.model is not self._model:
+            self._model, self._reach = sim.model, reach_of(sim.model)
+        coefficients, packed = self.stepper._pack(sim.scheme, sim._settings[0])
+        line = self.stepper.line
+        fixed = self._kernels.pack_fixed((line.seg, line.node, line.par, line.cz, line.cvel),
+                                         coefficients, packed, self._reach)
+        self._fixed = (sim.scheme, sim._settings[0], sim.model, fixed)
+        return fixed
+
+    def along(self, sim, state: SimulatorState, time: float, path):
+        """``sim.advance_path(time, path)`` (None: not made, see the class)."""
+        known, packed = self._path
+        if path is not known:
+            from .paths import pack_path
+            packed = pack_path(path)
+            self._path = (path, packed)        # held: its id is not reused meanwhile
+        start = state.time
+        if packed is None or type(start) is not float:
+            return None
+        stepper = self.stepper
+        out, lines = np.empty((self._rows, 3)), np.empty((3, self.nodes - 1))
+        outcome = self._kernels.along_path(
+            stepper.packed_state(state), start, time, float(sim.dt_max), packed,
+            self._fixed_of(sim), out, lines, *stepper._workspace)
+        if outcome[0] == _kernels.CONVERGED:
+            return self._adopt(sim, state, time, out, lines, outcome)
+        if outcome[0] == self._kernels.REFUSED:
+            return None
+        return sim._after_failure(state, time, path, path(time), out[:4 * self.nodes - 1],
+                                  outcome)
+
+    def to_point(self, sim, state: SimulatorState, time: float, target, velocity,
+                 linear: bool):
+        """``sim.advance(time, target, velocity)`` (``linear``: no velocity given), the
+        target and velocity three floats each (None: not made, see the class)."""
+        start = state.time
+        if type(start) is not float:
+            return None
+        stepper = self.stepper
+        out, lines = np.empty((self._rows, 3)), np.empty((3, self.nodes - 1))
+        x, y, z = target
+        vx, vy, vz = velocity
+        outcome = self._kernels.to_point(
+            stepper.packed_state(state), start, time, float(sim.dt_max), x, y, z, vx, vy, vz,
+            linear, self._fixed_of(sim), out, lines, *stepper._workspace)
+        if outcome[0] == _kernels.CONVERGED:
+            return self._adopt(sim, state, time, out, lines, outcome)
+        if outcome[0] == self._kernels.REFUSED:
+            return None
+        from ..dynamics.paths import FairleadPath     # the retries need it in Python
+        p0, p1 = state.positions[-1], np.array(target, dtype=float)
+        path = (FairleadPath.linear(start, time, p0, p1) if linear else
+                FairleadPath(start, time, p0, p1, state.velocities[-1].copy(),
+                             np.array(velocity, dtype=float)))
+        return sim._after_failure(state, time, path, path(time), out[:4 * self.nodes - 1],
+                                  outcome)
+
+    def _adopt(self, sim, state: SimulatorState, time: float, out: np.ndarray,
+               lines: np.ndarray, outcome):
+        """The simulator's new state and result after a call that reached ``time``."""
+        _, done, iterations, residual, evaluations, factorisations = outcome
+        stats = sim.stats
+        stats.evaluations += evaluations
+        stats.factorisations += factorisations
+        stats.took((time - state.time) / done, done)
+        n = self.nodes
+        r = 4 * n - 1
+        new = SimulatorState(time, out[:n], out[n:2 * n], out[2 * n:3 * n], out[3 * n:r],
+                             state.step, state.error)
+        self.stepper._last = (new, out[:r])
+        sim._state = new
+        sim._result = result = compiled_result(
+            out[r:r + n], out[r + n:r + 2 * n], lines[2], out[r + 3 * n], out[r + 3 * n + 1],
+            (new.positions, lines[0], out[r + 2 * n:r + 3 * n], lines[1], sim._unstretched,
+             sim._mudline), iterations, residual, time)
+        return result

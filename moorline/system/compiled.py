@@ -155,7 +155,8 @@ class CompiledLines:
 
     def _commit(self, out, time, span, n):
         """Hand each line its state, result and work (as
-        ``LineSimulator._compiled_steps`` and ``_follow`` do); the vessel force."""
+        ``LineSimulator._compiled_steps`` and ``_follow`` do, through its ``_adopt``); the
+        vessel force."""
         if out is None:
             return None
         packed, node_force, lines, work, force, moment = out
@@ -171,11 +172,8 @@ class CompiledLines:
             stats.evaluations += int(evaluations)
             stats.factorisations += int(factorisations)
             stats.took(dt, n)
-            sim._state = state
-            sim._fairlead_velocity = state.velocities[-1].copy()
-            sim._result = sim._result_of(state, tension[segs], node_force[nodes],
-                                         fraction[segs], int(iterations), residual,
-                                         owned=True)
+            sim._adopt(state, tension[segs], node_force[nodes], fraction[segs],
+                       int(iterations), residual, owned=True)
             made.append(state)
         self._made, self._packed = tuple(made), packed
         return force, moment
