@@ -52,28 +52,27 @@ class LineResult:
     time: float = 0.0
     velocities: np.ndarray | None = field(default=None, repr=False)
 
-    def __getattr__(self, name: str):
-        # reached only for an attribute not yet in __dict__: a derived field still pending.
-        # The touchdown point is computed alone when it is asked for first (an FMU serves
-        # it after every step, never the embedded lengths); the embedded lengths use the
-        # segment lengths computed with it. The numpy reference gives all four at once.
-        if name in _DERIVED:
-            own = self.__dict__
-            pending = own.get("_pending")
-            if pending is not None:
-                if name in _TOUCHDOWN and "_length" not in own:
-                    computed = _touchdown(*pending)
-                    if computed is not None:
-                        own["_length"], own["tdp_position"], own["tdp_force"] = computed
-                        return own[name]
-                del own["_pending"]
-                length = own.pop("_length", None)
-                if length is None:
-                    own.update(zip(_DERIVED, _derived(*pending)))
-                else:
-                    own.update(zip(_EMBEDDED, _embedded(length, pending[3], pending[4])))
+    def _derive(self, name: str):
+        """A derived field still pending (read through :class:`_Pending`): the touchdown
+        point is computed alone when it is asked for first (an FMU serves it after every
+        step, never the embedded lengths); the embedded lengths use the segment lengths
+        computed with it. The numpy reference gives all four at once."""
+        own = self.__dict__
+        pending = own.get("_pending")
+        if pending is None:
+            raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        if name in _TOUCHDOWN and "_length" not in own:
+            computed = _touchdown(*pending)
+            if computed is not None:
+                own["_length"], own["tdp_position"], own["tdp_force"] = computed
                 return own[name]
-        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+        del own["_pending"]
+        length = own.pop("_length", None)
+        if length is None:
+            own.update(zip(_DERIVED, _derived(*pending)))
+        else:
+            own.update(zip(_EMBEDDED, _embedded(length, pending[3], pending[4])))
+        return own[name]
 
     def __getstate__(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}
@@ -123,6 +122,23 @@ class LineResult:
         if self.velocities is not None:
             out["velocities"] = self.velocities.tolist()
         return out
+
+
+class _Pending:
+    """A derived field of :class:`LineResult` on the class: a non-data descriptor, so a
+    value in the instance's ``__dict__`` (given, or computed once) is read directly and
+    this is reached only while the field is pending (no failed lookup first, as a
+    ``__getattr__`` would need: the touchdown point is read after every step)."""
+
+    __slots__ = ("name",)
+
+    def __init__(self, name: str):
+        self.name = name
+
+    def __get__(self, result, owner=None):
+        if result is None:
+            raise AttributeError(self.name)      # on the class: no default
+        return result._derive(self.name)
 
 
 def _magnitude(vector) -> float:
@@ -221,6 +237,9 @@ def compiled_result(positions: np.ndarray, velocities: np.ndarray, tension: np.n
 _TOUCHDOWN = ("tdp_position", "tdp_force")
 _EMBEDDED = ("embedded_length", "embedded_unstretched_length")
 _DERIVED = _TOUCHDOWN + _EMBEDDED
+for _name in _DERIVED:
+    setattr(LineResult, _name, _Pending(_name))
+del _name
 #: The module name of this copy's derived-fields kernel (an FMU loads the package under a
 #: name of its own, and the host may have imported another moorline whose warm flag says
 #: nothing about this one).

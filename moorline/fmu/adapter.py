@@ -263,9 +263,9 @@ class ChannelSlave(Fmi2Slave):
         else:
             # the step was accepted on its finite eager outputs; a non-finite lazy one is
             # served as it is, with a warning naming it
-            if not all(map(math.isfinite, values)):
+            if not isfinite(sum(values)) and not all(map(isfinite, values)):
                 bad = {self.vars[vr].name: value for vr, value in zip(self._lazy_vrs, values)
-                       if not math.isfinite(value)}
+                       if not isfinite(value)}
                 self._report(f"outputs of the last step are not finite: {bad}",
                              Fmi2Status.warning)
         _put(self._values, self._lazy_vrs, self._lazy_slice, values)
