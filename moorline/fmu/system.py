@@ -67,7 +67,11 @@ def _pose(result):
 
 def system_channels(n_lines: int) -> ChannelTable:
     """The channel table of a system of ``n_lines`` lines (the components of one vector
-    share its read function: it is read once per result)."""
+    share its read function: it is read once per result). The lines' outputs are lazy
+    (:attr:`Channel.lazy`): read from a step's result when the master first asks for one
+    of them, so a floater's master that reads the force and moment alone does not pay for
+    the lines' reports; a step is accepted on a finite force and moment, the sums of the
+    lines' fairlead forces."""
     channels = [Channel(name, unit, description, INPUT, _pose, component=k)
                 for k, (name, unit, description) in enumerate(POSE)]
     channels += [Channel(f"{name}_rate", _rate_unit(unit), f"time derivative of {name} "
@@ -83,7 +87,7 @@ def system_channels(n_lines: int) -> ChannelTable:
         reads = {attribute: _line(i, attribute) for *_, attribute, _ in LINE_OUTPUTS}
         channels += [Channel(f"line[{i + 1}].{name}", unit, f"line {i + 1}: {description}",
                              read=reads[attribute], component=component,
-                             lazy=name.startswith("tdp_"))
+                             lazy=True)
                      for name, unit, description, attribute, component in LINE_OUTPUTS]
     return ChannelTable(channels)
 
