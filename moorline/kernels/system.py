@@ -29,29 +29,27 @@ import numpy as np
 from .cache import SHIPPED
 from .jit import kernel
 from .kinematics import body_point_motion
+from .paths import TWO, fill_hermite, hermite, hermite_template, within_reach
 from .step import CONVERGED, advance_steps, workspace
 
 #: Status of a call: every line stepped to the end; a line's end point out of its reach
 #: (or not finite); a line's step that did not converge (the caller takes over).
 DONE, OUT_OF_REACH, NOT_CONVERGED = 0, 1, 2
-#: Columns of ``reach`` (per line): the padeye, the longest chord [m] and the mudline.
-AX, AY, AZ, REACH, MUDLINE = range(5)
+#: ``reach`` (per line): the rows of :func:`moorline.kernels.paths.reach_of`.
 #: Columns of ``work`` (per line): steps done, iterations and residual of the last step,
 #: evaluations and factorisations of all its steps.
 DONE_STEPS, ITERATIONS, RESIDUAL, EVALUATIONS, FACTORISATIONS = range(5)
-#: A relative margin on the reach, so that this kernel's check never passes a point the
-#: line's own check (:meth:`moorline.model.LineModel.check_fairlead`) would refuse.
-REACH_MARGIN = 1e-12
 
 
 @kernel
 def advance_along_poses(state0, times, poses, points, axes, nodes, currents, seg, node,
-                        par, cz, cvel, scheme, settings, reach, state1, node_force, lines,
-                        work, force, moment):
+                        par, cz, cvel, scheme, settings, reach, path, state1, node_force,
+                        lines, work, force, moment):
     """Every line's equal steps from ``times[0]`` to ``times[1]``, ... ``times[-1]`` [s],
     its fairlead the body point ``points[i]`` (body frame) of the pose, rate and
     acceleration ``poses[k]`` (3, 6) at the end of step k (the kinematics' Euler
-    ``axes``).
+    ``axes``); ``path`` a packed Hermite path (:func:`moorline.kernels.paths.hermite_template`:
+    its exponents) as workspace.
 
     On success (:data:`DONE`)
     ``state1`` holds the lines' states at ``times[-1]``, ``node_force`` (F - M a) and
@@ -68,14 +66,14 @@ def advance_along_poses(state0, times, poses, points, axes, nodes, currents, seg
         body_point_motion(poses[k, 0], poses[k, 1], poses[k, 2], points, axes, motions[k])
     origin = poses[steps - 1, 0, :3]
     return _advance_lines(state0, times, motions, origin, nodes, currents, seg, node, par,
-                          cz, cvel, scheme, settings, reach, state1, node_force, lines, work,
-                          force, moment)
+                          cz, cvel, scheme, settings, reach, path[TWO], state1, node_force,
+                          lines, work, force, moment)
 
 
 @kernel
 def advance_to_pose(state0, times, pose, rate, linear, points, axes, nodes, currents, seg,
-                    node, par, cz, cvel, scheme, settings, reach, state1, node_force, lines,
-                    work, force, moment):
+                    node, par, cz, cvel, scheme, settings, reach, path, state1, node_force,
+                    lines, work, force, moment):
     """:func:`advance_along_poses` with each fairlead moving from its last position and
     velocity (the state's) to the body point at ``pose`` (6,) with its velocity at the
     pose's ``rate`` (6,), along the cubic Hermite path of
@@ -92,55 +90,36 @@ def advance_to_pose(state0, times, pose, rate, linear, points, axes, nodes, curr
             if not math.isfinite(end[1, i, p]):
                 return OUT_OF_REACH
     t0, t1 = times[0], times[steps]
-    h = t1 - t0
-    h2 = math.pow(h, 2.0)
     origin = pose[:3]
+    motion = np.empty((3, 3))
     for i in range(n_lines):
         n = nodes[i + 1] - nodes[i]
         r0 = 4 * nodes[i] - i
         tip, speed = r0 + n - 1, r0 + 2 * n - 1          # the fairlead's rows
+        fill_hermite(path, t0, t1, state0[tip], end[0, i], state0[speed], end[1, i], linear)
         for k in range(steps):
-            s = (times[k + 1] - t0) / h
-            s2, s3 = math.pow(s, 2.0), math.pow(s, 3.0)
-            h00, h10 = 2 * s3 - 3 * s2 + 1, s3 - 2 * s2 + s
-            h01, h11 = -2 * s3 + 3 * s2, s3 - s2
-            d00, d10 = 6 * s2 - 6 * s, 3 * s2 - 4 * s + 1
-            d01, d11 = -6 * s2 + 6 * s, 3 * s2 - 2 * s
-            a00, a10, a01, a11 = 12 * s - 6, 6 * s - 4, -12 * s + 6, 6 * s - 2
+            hermite(path, times[k + 1], motion)
             for p in range(3):
-                p0, p1 = state0[tip, p], end[0, i, p]
-                if linear:
-                    v0 = (p1 - p0) / (t1 - t0)
-                    v1 = v0
-                else:
-                    v0, v1 = state0[speed, p], end[1, i, p]
-                m0, m1 = v0 * h, v1 * h
-                motions[k, 0, i, p] = h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1
-                motions[k, 1, i, p] = (d00 * p0 + d10 * m0 + d01 * p1 + d11 * m1) / h
-                motions[k, 2, i, p] = (a00 * p0 + a10 * m0 + a01 * p1 + a11 * m1) / h2
+                for q in range(3):
+                    motions[k, p, i, q] = motion[p, q]
     return _advance_lines(state0, times, motions, origin, nodes, currents, seg, node, par,
-                          cz, cvel, scheme, settings, reach, state1, node_force, lines, work,
-                          force, moment)
+                          cz, cvel, scheme, settings, reach, path[TWO], state1, node_force,
+                          lines, work, force, moment)
 
 
 @kernel
 def _advance_lines(state0, times, motions, origin, nodes, currents, seg, node, par, cz,
-                   cvel, scheme, settings, reach, state1, node_force, lines, work, force,
+                   cvel, scheme, settings, reach, two, state1, node_force, lines, work, force,
                    moment):
     """The lines' steps along ``motions`` (steps, 3, N, 3), for both entries; ``origin``
-    (3,) the vessel's reference point at the end."""
+    (3,) the vessel's reference point at the end; ``two`` the exponent 2 (as data, for
+    :func:`moorline.kernels.paths.within_reach`)."""
     n_lines = nodes.shape[0] - 1
     steps = times.shape[0] - 1
     last = steps - 1
     for i in range(n_lines):                      # every end point checked before a step
-        x, y, z = motions[last, 0, i, 0], motions[last, 0, i, 1], motions[last, 0, i, 2]
-        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
-            return OUT_OF_REACH
-        if z <= reach[i, MUDLINE]:
-            return OUT_OF_REACH
-        dx, dy, dz = x - reach[i, AX], y - reach[i, AY], z - reach[i, AZ]
-        chord = math.sqrt(dx * dx + dy * dy + dz * dz)
-        if chord > reach[i, REACH] * (1.0 - REACH_MARGIN) or chord < 1e-6 * (1.0 + 1e-9):
+        if not within_reach(reach[i], two, motions[last, 0, i, 0], motions[last, 0, i, 1],
+                            motions[last, 0, i, 2]):
             return OUT_OF_REACH
     motion = np.empty((steps, 3, 3))
     sums = np.zeros(6)
@@ -196,7 +175,7 @@ def warm() -> None:
     nodes, currents = np.array([0, n]), np.array([0, 1])
     lines = (np.zeros((1, 3)), np.array([2, 1, 0]), nodes, currents, np.ones((n - 1, 8)),
              np.ones((n, 3)), par, np.zeros(1), np.zeros((1, 3)), np.zeros((1, 4)),
-             np.zeros((1, 4)), np.zeros((1, 5)))
+             np.zeros((1, 4)), np.zeros((1, 5)), hermite_template())
     outputs = (np.empty((4 * n - 1, 3)), np.empty((n, 3)), np.empty((2, n - 1)),
                np.empty((1, 5)), np.empty(3), np.empty(3))
     advance_along_poses(state, times, np.full((1, 3, 6), np.nan), *lines, *outputs)

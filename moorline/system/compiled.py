@@ -21,7 +21,6 @@ import numpy as np
 
 from ..dynamics.simulator import LineSimulator
 from ..dynamics.state import SimulatorState
-from ..model import MAX_CHORD_STRAIN
 
 #: The line simulators' own step: a line simulator that steps otherwise (a subclass or a
 #: test replacing it) takes the step-by-step path (as its own compiled advance does).
@@ -35,6 +34,7 @@ class CompiledLines:
     def __init__(self, sims, points: np.ndarray, axes: np.ndarray):
         from ..kernels import system as kernels
         from ..kernels.line import kernel_array
+        from ..kernels.paths import hermite_template, reach_of
         self._kernels = kernels
         self.sims = tuple(sims)
         counts = [sim.mesh.n_nodes for sim in self.sims]
@@ -56,10 +56,8 @@ class CompiledLines:
         self.cvel = kernel_array(np.concatenate([line.cvel for line in lines]))
         self.currents = np.concatenate(([0], np.cumsum([len(line.cz) for line in lines]))
                                        ).astype(np.int64)
-        self.reach = kernel_array([[*sim.model.anchor.tolist(),
-                                    sim.model.length * (1.0 + MAX_CHORD_STRAIN),
-                                    float(sim.model.environment.mudline)]
-                                   for sim in self.sims])
+        self.reach = kernel_array([reach_of(sim.model) for sim in self.sims])
+        self.path = hermite_template()          # the kernels' Hermite path, per line
         self.points = kernel_array(points)
         self.axes = np.ascontiguousarray(axes, dtype=np.int64)
         self._schemes = tuple((sim.scheme, sim._settings[0]) for sim in self.sims)
@@ -142,7 +140,7 @@ class CompiledLines:
         status = self._kernels.advance_along_poses(
             state0, times, poses, self.points, self.axes, self.nodes, self.currents,
             self.seg, self.node, self.par, self.cz, self.cvel, self.scheme, self.settings,
-            self.reach, *out)
+            self.reach, self.path, *out)
         return out if status == self._kernels.DONE else None
 
     def _advance_to(self, state0, times, pose, rate, linear):
@@ -150,7 +148,7 @@ class CompiledLines:
         status = self._kernels.advance_to_pose(
             state0, times, pose, rate, linear, self.points, self.axes, self.nodes,
             self.currents, self.seg, self.node, self.par, self.cz, self.cvel, self.scheme,
-            self.settings, self.reach, *out)
+            self.settings, self.reach, self.path, *out)
         return out if status == self._kernels.DONE else None
 
     def _commit(self, out, time, span, n):
