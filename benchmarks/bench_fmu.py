@@ -367,13 +367,14 @@ def compare(baseline: Path, args, rounds: int = 7) -> None:
                                                          package=baseline)),
                 "this tree": FmuFile.open(build_fmu.build("xiong2016-A", Path(tmp) / "new"))}
         floor = build_floor(fmus["this tree"], Path(tmp))
-        print(f"{args.config}, {args.duration:g} s at 0.1 s steps, {rounds} rounds "
-              f"alternated, all {len(OUTPUTS)} outputs read; load average "
-              f"{os.getloadavg()[0]:.2f}")
         print(f"the whole timed without the solver's clock; the clock's cost inside its "
               f"window, {clock_cost() * 1e6:.2f} us per call, taken off the solver")
-        _compare_rows(fmus, rounds, lambda fmu: breakdown(
-            fmu, floor, args.config, times, positions, args.dt_max, 1))
+        for label, names in ((f"all {len(OUTPUTS)} outputs", OUTPUTS),
+                             (f"the {len(FEW)} a floater reads", FEW)):
+            print(f"\n{args.config}, {args.duration:g} s at 0.1 s steps, {rounds} rounds "
+                  f"alternated, {label} read; load average {os.getloadavg()[0]:.2f}")
+            _compare_rows(fmus, rounds, lambda fmu, names=names: breakdown(
+                fmu, floor, args.config, times, positions, args.dt_max, 1, names))
         if args.system:
             from moorline.fmu.system import system_engine
             channels = system_engine(3).channels
