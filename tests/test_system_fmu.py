@@ -106,6 +106,39 @@ def test_fmu_equals_the_engine_and_state_restore_repeats(fmu):
     instance.close()
 
 
+def test_line_outputs_are_read_only_when_asked(fmu):
+    """A master reading the force and moment alone (a floater's) does not pay for the
+    lines' outputs: no touchdown point is computed; asked after a step, they are that
+    step's (the engine's, 1e-9)."""
+    times = np.round(np.arange(0.0, 2.0 + 1e-9, 0.1), 10)
+    inputs = poses(times)
+    expected = reference("oc4-semi", times, inputs)
+    names = CHANNELS.output_names
+    few = [fmu.vr[f"{q}_{a}"] for q in ("force", "moment") for a in "xyz"]
+    line_names = [n for n in names if n.startswith("line[")]
+    lines = [fmu.vr[n] for n in line_names]
+    at = [names.index(n) for n in line_names]
+    instance = FmuInstance(fmu, "few", inputs=inputs[0], channels=CHANNELS)
+    results = fmu.package().results               # the bundled copy's
+    touchdown, computed = results._touchdown, []
+    results._touchdown = lambda *a: computed.append(1) or touchdown(*a)
+    try:
+        for k in range(1, len(times)):
+            instance.set_inputs(inputs[k - 1])
+            instance.slave.doStep(times[k - 1], times[k] - times[k - 1])
+            np.testing.assert_allclose(instance.slave.getReal(few), expected[k, :6],
+                                       rtol=1e-9, atol=1e-9 * np.max(np.abs(expected)))
+            if k == 15:
+                assert computed == []
+                np.testing.assert_allclose(instance.slave.getReal(lines), expected[k, at],
+                                           rtol=1e-9, atol=1e-9 * np.max(np.abs(expected)))
+                assert len(computed) == 3                 # one touchdown point per line
+    finally:
+        results._touchdown = touchdown
+    assert len(computed) == 3
+    instance.close()
+
+
 def test_two_instances_with_different_configs(fmu):
     """oc4-semi and xiong2016-3line (both three lines) in one process, stepped in turns,
     each equal to its own reference."""
