@@ -161,13 +161,12 @@ def run_child(folder: Path, home: Path | None, inputs=None, names=LINE,
     if done.returncode == -signal.SIGABRT and done.stderr.strip() == EXIT_ABORT \
             and done.stdout.rstrip().endswith("}"):
         # Tolerated, and said as a warning in the test report, because this test is about
-        # the kernel cache: a known defect, not fixed (README, Known issues). A fresh
-        # process that ran MooringSystem.fmu to the end (its report printed after
-        # terminate and freeInstance) sometimes aborts in its interpreter's exit with
-        # glibc's "corrupted double-linked list": 4 of 10 runs of this test, 0 of 24 runs
-        # of the same child outside pytest, 0 of 8 with PYTHONFAULTHANDLER set (a heap
-        # layout effect); the numba kernels ran clean under NUMBA_BOUNDSCHECK. Any other
-        # failure, or this one before the report is complete, still fails the test.
+        # the kernel cache and the abort is pythonfmu 0.7.0's, not moorline's (README, Known
+        # issue): at exit its wrapper library's destructor function resets a static
+        # std::shared_ptr<PyState> that exit() has already destroyed, releasing a freed
+        # block twice; whether glibc notices depends on the heap at exit (4 of 10 runs of
+        # this test). Any other failure, or this one before the report is complete, still
+        # fails the test.
         warnings.warn(f"the FMU child aborted at exit after its report: {EXIT_ABORT}")
     else:
         assert done.returncode == 0, done.stderr[-3000:]
