@@ -441,3 +441,39 @@ def test_compiled_advance_is_the_step_by_step_loop_bit_for_bit(case, deck, outpu
     assert np.array_equal(ours, loop)
     if deck == "catenary":
         assert our_stats.retried_steps > 0
+
+
+def test_compiled_advance_refuses_what_the_python_path_refuses(case):
+    """A call the compiled advance cannot make (the end point out of reach, under the
+    mudline or not finite, a velocity not finite, a time not after the state's) changes
+    nothing and raises what the Python path raises (the numpy backend's messages), and a
+    call that is fine afterwards steps as if none of them had been tried."""
+    from moorline import ConfigError
+    model = case("A")
+    sims = {backend: LineSimulator(model, backend=backend) for backend in ("numba", "numpy")}
+    far = Surge(100.0, 100.0, ramp_periods=0.0).path(model.fairlead)   # out of reach at 10.3 s
+    bad = [lambda s: s.advance_path(10.4, far),
+           lambda s: s.advance(0.1, [200.0, 0.0, -301.0]),
+           lambda s: s.advance(0.1, [float("nan"), 0.0, 0.0], [0.0, 0.0, 0.0]),
+           lambda s: s.advance(0.1, [260.8, 0.0, 0.0], [0.0, 0.0, 0.0]),
+           lambda s: s.advance(0.1, list(model.fairlead), [0.0, float("inf"), 0.0]),
+           lambda s: s.advance(0.0, list(model.fairlead)),
+           lambda s: s.advance(float("nan"), list(model.fairlead))]
+    for sim in sims.values():
+        sim.initialise()
+    for call in bad:
+        errors = []
+        for sim in sims.values():
+            state, stats = sim.state, replace(sim.stats)
+            with pytest.raises((ConfigError, ValueError)) as info:
+                call(sim)
+            errors.append((type(info.value), str(info.value)))
+            assert sim.state is state and sim.stats == stats
+        assert errors[0] == errors[1]
+    fast, reference = sims["numba"], LineSimulator(model, backend="numba")
+    reference.initialise()
+    for sim in (fast, reference):
+        sim.advance(0.1, list(model.fairlead), [0.1, 0.0, 0.0])
+    assert fast.stats == reference.stats
+    assert fast.result == reference.result
+    assert fast.state.to_bytes() == reference.state.to_bytes()
