@@ -431,51 +431,77 @@ def dynamic_jacobian_into(par, tau, coef, bed, blocks, mass, newton, jy_d, jy_u,
 
     Each segment's blocks: the tension's stiffness K (Eq. 15-17) and damping, the drag's
     dF/dv (Eq. 5) and the sliders' stiffness (Eq. 30-31, lumped half on each end node);
-    each node then sums its share once, in the order of the effect-by-effect assembly
-    (tension, then the drag into dF/dv and the soil into dF/dy; the seabed last). Every
-    block is symmetric to the bit (products and sums of tau_p tau_q = tau_q tau_p): the
-    entries p <= q are computed and mirrored.
+    each node sums its share once, in the order of the effect-by-effect assembly
+    (tension, then the drag into dF/dv and the soil into dF/dy; the seabed last), in the
+    same pass: node j right after segment j (the segment before it is in ``blocks``).
+    Every block is symmetric to the bit (products and sums of tau_p tau_q = tau_q tau_p):
+    the entries p <= q are computed (``blocks`` keeps only those) and mirrored.
     """
-    n_seg = tau.shape[0]
     damped = par[DAMPED] != 0.0
     has_soil = par[HAS_SOIL] != 0.0
-    combine = newton.shape[0] == 3
-    wf = cv = cm = 0.0
-    if combine:
-        wf, cv, cm = newton[0], newton[1], newton[2]
-    for j in range(n_seg):
-        axial, geo, cc = coef[C_AXIAL, j], coef[C_GEO, j], coef[C_DAMP, j]
-        cn, speed, safe, c2 = coef[C_CN, j], coef[C_SPEED, j], coef[C_SAFE, j], coef[C_CT, j]
-        k_t, k_n = coef[C_KT, j], coef[C_KN, j]
-        sliding = coef[C_SLIDING, j] != 0.0
-        for p in range(3):
-            vp = coef[C_VN + p, j]
-            for q in range(p, 3):
-                tt = tau[j, p] * tau[j, q]
-                pr = (1.0 if p == q else 0.0) - tt
-                ky = axial * tt + geo * pr
-                d = -0.25 * (cn * (speed * pr + vp * coef[C_VN + q, j] / safe) + c2 * tt)
-                blocks[0, j, p, q] = blocks[0, j, q, p] = ky
-                blocks[2, j, p, q] = blocks[2, j, q, p] = d
-                if damped:
-                    kv = cc * tt
-                    blocks[1, j, p, q] = blocks[1, j, q, p] = kv
-                    d = (0.0 + kv) + d
-                else:
-                    d = 0.0 + d
-                ky = 0.0 + ky
-                if has_soil:
-                    radial = (coef[C_RADIAL + p, j] * coef[C_RADIAL + q, j] if sliding
-                              else 0.0)
-                    hk = 0.5 * (0.5 * (-k_t * tt - k_n * (pr - radial)))
-                    blocks[3, j, p, q] = blocks[3, j, q, p] = hk
-                    ky = ky + hk
-                if combine:
-                    jy_u[j, p, q] = jy_u[j, q, p] = ky * wf + d * cv
-                else:
-                    jy_u[j, p, q] = jy_u[j, q, p] = ky
-                    jv_u[j, p, q] = jv_u[j, q, p] = d
-    for i in range(n_seg + 1):
+    if newton.shape[0] != 3:
+        _jacobian(tau, coef, bed, blocks, mass, 0.0, 0.0, 0.0, jy_d, jy_u, jv_d, jv_u,
+                  damped, has_soil, False)
+        return
+    wf, cv, cm = newton[0], newton[1], newton[2]
+    # the Newton matrix: the body compiled for each (damped, has_soil), its branches on
+    # them folded (a fifth of its time)
+    if damped:
+        if has_soil:
+            _jacobian(tau, coef, bed, blocks, mass, wf, cv, cm, jy_d, jy_u, jv_d, jv_u,
+                      True, True, True)
+        else:
+            _jacobian(tau, coef, bed, blocks, mass, wf, cv, cm, jy_d, jy_u, jv_d, jv_u,
+                      True, False, True)
+    elif has_soil:
+        _jacobian(tau, coef, bed, blocks, mass, wf, cv, cm, jy_d, jy_u, jv_d, jv_u,
+                  False, True, True)
+    else:
+        _jacobian(tau, coef, bed, blocks, mass, wf, cv, cm, jy_d, jy_u, jv_d, jv_u,
+                  False, False, True)
+
+
+@inlined
+def _jacobian(tau, coef, bed, blocks, mass, wf, cv, cm, jy_d, jy_u, jv_d, jv_u, damped,
+              has_soil, combine):
+    """The body of :func:`dynamic_jacobian_into`, with its switches as arguments."""
+    n_seg = tau.shape[0]
+    for j in range(n_seg + 1):
+        if j < n_seg:
+            axial, geo, cc = coef[C_AXIAL, j], coef[C_GEO, j], coef[C_DAMP, j]
+            cn, speed, safe = coef[C_CN, j], coef[C_SPEED, j], coef[C_SAFE, j]
+            c2 = coef[C_CT, j]
+            k_t, k_n = coef[C_KT, j], coef[C_KN, j]
+            sliding = coef[C_SLIDING, j] != 0.0
+            for p in range(3):
+                vp = coef[C_VN + p, j]
+                for q in range(p, 3):
+                    tt = tau[j, p] * tau[j, q]
+                    pr = (1.0 if p == q else 0.0) - tt
+                    ky = axial * tt + geo * pr
+                    d = -0.25 * (cn * (speed * pr + vp * coef[C_VN + q, j] / safe) + c2 * tt)
+                    blocks[0, j, p, q] = ky
+                    blocks[2, j, p, q] = d
+                    if damped:
+                        kv = cc * tt
+                        blocks[1, j, p, q] = kv
+                        d = (0.0 + kv) + d
+                    else:
+                        d = 0.0 + d
+                    ky = 0.0 + ky
+                    if has_soil:
+                        radial = (coef[C_RADIAL + p, j] * coef[C_RADIAL + q, j] if sliding
+                                  else 0.0)
+                        hk = 0.5 * (0.5 * (-k_t * tt - k_n * (pr - radial)))
+                        blocks[3, j, p, q] = hk
+                        ky = ky + hk
+                    if combine:
+                        jy_u[j, p, q] = jy_u[j, q, p] = ky * wf + d * cv
+                    else:
+                        jy_u[j, p, q] = jy_u[j, q, p] = ky
+                        jv_u[j, p, q] = jv_u[j, q, p] = d
+        # node j: the segment before it (j - 1), then the one after (j)
+        i = j
         before, after = i > 0, i < n_seg
         contact = bed[i, 2] != 0.0
         for p in range(3):

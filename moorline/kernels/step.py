@@ -206,7 +206,6 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
     alpha_m, alpha_f, beta, gamma = scheme[0], scheme[1], scheme[2], scheme[3]
     tol, max_it, max_step = settings[TOL], int(settings[MAX_IT]), settings[MAX_STEP]
     damped_after = int(settings[DAMPED_AFTER])
-    heaviest = par[HEAVIEST]
     has_soil = par[HAS_SOIL] != 0.0
     # workspace views
     # (the Newton matrix is symmetric: its lower blocks are the upper ones, see
@@ -216,7 +215,7 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
     blocks, mblk, vecs, coef, bed = w33s[7:11], w33s[11], w3s[6:9], w1s[2:], w3n[24]
     lu, w = w33s[5][:m1], w33s[6][:m1]
     effect = w3n[0:5]
-    force, change, y_g, v_g, a_g = w3n[5], w3n[6], w3n[7], w3n[8], w3n[9]
+    force, change, y_g, v_g = w3n[5], w3n[6], w3n[7], w3n[8]
     pred, y_it, y_base = w3n[10], w3n[11], w3n[12]
     res, rhs, step, prev, trial = (w3n[13][:m], w3n[14][:m], w3n[15][:m], w3n[16][:m],
                                    w3n[17][:m])
@@ -227,15 +226,15 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
     newton = s3[4]
     piv = piv[:m1]
 
-    for j in range(n_seg):
-        for p in range(3):
-            mid0[j, p] = 0.5 * (y0[j, p] + y0[j + 1, p])
     c_pred = dt * dt * (0.5 - beta)
     c_start = beta * dt * dt
     for i in range(n):
         for p in range(3):
-            pred[i, p] = y0[i, p] + dt * v0[i, p] + c_pred * a0[i, p]
-            y_it[i, p] = pred[i, p] + c_start * a0[i, p]
+            if i > 0:
+                mid0[i - 1, p] = 0.5 * (y0[i - 1, p] + y0[i, p])
+            guess = y0[i, p] + dt * v0[i, p] + c_pred * a0[i, p]
+            pred[i, p] = guess
+            y_it[i, p] = guess + c_start * a0[i, p]
     for p in range(3):
         y_it[0, p] = y0[0, p]
         y_it[n - 1, p] = fairlead[0, p]
@@ -247,20 +246,20 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
     evaluations = 0
     factorisations = 0
     iteration = 0
-    res_max = 0.0
+    res_max = scale = 0.0
     has_prev = False
     status = NOT_CONVERGED
     need_eval = True
     while True:
         if need_eval:
-            _evaluate(y_it, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f,
-                      gamma, wf, wm, fairlead, seg, node, par, cz, cvel, a1, v1, y_g, v_g,
-                      a_g, mid_disp, delta, length, tau, fraction, strength, dstrength,
-                      tension, effect, force, mass, soil1, res, coef, vecs, mblk, bed)
+            res_max, scale = _evaluate(
+                y_it, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f, gamma, wf,
+                wm, fairlead, seg, node, par, cz, cvel, a1, v1, y_g, v_g, mid_disp, delta,
+                length, tau, fraction, strength, dstrength, tension, effect, force, mass,
+                soil1, res, coef, vecs, mblk, bed)
             evaluations += 1
             need_eval = False
-        res_max = _largest(res) if m > 0 else 0.0
-        if res_max <= tol * _force_scale(tension, heaviest):
+        if res_max <= tol * scale:
             status = CONVERGED
             break
         if iteration == max_it or not math.isfinite(res_max):
@@ -289,11 +288,11 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
                 for i in range(m):
                     for p in range(3):
                         y_it[i + 1, p] = y_base[i + 1, p] + lam * step[i, p]
-                _evaluate(y_it, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f,
-                          gamma, wf, wm, fairlead, seg, node, par, cz, cvel, a1, v1, y_g,
-                          v_g, a_g, mid_disp, delta, length, tau, fraction, strength,
-                          dstrength, tension, effect, force, mass, soil1, res, coef, vecs,
-                          mblk, bed)
+                res_max, scale = _evaluate(
+                    y_it, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f, gamma,
+                    wf, wm, fairlead, seg, node, par, cz, cvel, a1, v1, y_g, v_g, mid_disp,
+                    delta, length, tau, fraction, strength, dstrength, tension, effect,
+                    force, mass, soil1, res, coef, vecs, mblk, bed)
                 evaluations += 1
                 for i in range(m):
                     for p in range(3):
@@ -352,22 +351,23 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
             solve(s_u, lu, piv, w, rhs, step)
         if singular:
             break
+        # a correction that undoes the last is halved (the cosine test of
+        # moorline.newton; the three sums in one pass, each in _norm's order)
+        reverse = False
         if has_prev:
-            dot = 0.0
+            dot = s_step = s_prev = 0.0
             for i in range(m):
                 for p in range(3):
                     dot += step[i, p] * prev[i, p]
-            if dot < REVERSAL_COSINE * (_norm(step) * _norm(prev)):
-                for i in range(m):
-                    for p in range(3):
-                        step[i, p] = 0.5 * step[i, p]
+                    s_step += step[i, p] * step[i, p]
+                    s_prev += prev[i, p] * prev[i, p]
+            reverse = dot < REVERSAL_COSINE * (math.sqrt(s_step) * math.sqrt(s_prev))
         for i in range(m):
             for p in range(3):
-                prev[i, p] = step[i, p]
+                d = 0.5 * step[i, p] if reverse else step[i, p]
+                prev[i, p] = d
+                y_it[i + 1, p] += d
         has_prev = True
-        for i in range(m):
-            for p in range(3):
-                y_it[i + 1, p] += step[i, p]
         need_eval = True
         iteration += 1
 
@@ -398,42 +398,60 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
 
 @unmanaged
 def _evaluate(y1, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f, gamma, wf, wm,
-              fairlead, seg, node, par, cz, cvel, a1, v1, y_g, v_g, a_g, mid_disp, delta,
+              fairlead, seg, node, par, cz, cvel, a1, v1, y_g, v_g, mid_disp, delta,
               length, tau, fraction, strength, dstrength, tension, effect, force, mass, soil1,
               res, coef, vecs, mblk, bed):
     """The step's residual at end positions y1 (dynamics.step._StepProblem.evaluate), the
     loads without their Jacobians (:func:`dynamic_jacobian_into` builds them from
-    ``coef`` and ``bed`` where the iteration goes on)."""
+    ``coef`` and ``bed`` where the iteration goes on). Returns the residual's largest
+    entry (:func:`moorline.newton.largest_residual`: nan if any entry is) and the force
+    scale of the convergence test (:func:`moorline.newton.force_scale`).
+
+    At alpha_f = 0 the loads are taken at the end positions themselves (y_g and v_g are
+    then not written: the alpha point is the step's end)."""
     n = y1.shape[0]
-    for i in range(n):
-        for p in range(3):
-            a1[i, p] = c_a * (y1[i, p] - pred[i, p])
-            v1[i, p] = v0[i, p] + dt * ((1.0 - gamma) * a0[i, p] + gamma * a1[i, p])
     for p in range(3):
         a1[0, p] = 0.0
         v1[0, p] = 0.0
         a1[n - 1, p] = fairlead[2, p]
         v1[n - 1, p] = fairlead[1, p]
-    for i in range(n):
+    for i in range(1, n - 1):
         for p in range(3):
-            if alpha_f != 0.0:
+            acc = c_a * (y1[i, p] - pred[i, p])
+            a1[i, p] = acc
+            v1[i, p] = v0[i, p] + dt * ((1.0 - gamma) * a0[i, p] + gamma * acc)
+    y_at, v_at = y1, v1
+    if alpha_f != 0.0:
+        for i in range(n):
+            for p in range(3):
                 y_g[i, p] = wf * y1[i, p] + alpha_f * y0[i, p]
                 v_g[i, p] = wf * v1[i, p] + alpha_f * v0[i, p]
-            else:
-                y_g[i, p] = y1[i, p]
-                v_g[i, p] = v1[i, p]
-            a_g[i, p] = wm * a1[i, p] + alpha_m * a0[i, p]
+        y_at, v_at = y_g, v_g
     for j in range(n - 1):
         for p in range(3):
-            mid_disp[j, p] = 0.5 * (y_g[j, p] + y_g[j + 1, p]) - mid0[j, p]
-    dynamic_loads_into(y_g, v_g, soil0, mid_disp, seg, node, par, cz, cvel, delta, length,
+            mid_disp[j, p] = 0.5 * (y_at[j, p] + y_at[j + 1, p]) - mid0[j, p]
+    dynamic_loads_into(y_at, v_at, soil0, mid_disp, seg, node, par, cz, cvel, delta, length,
                        tau, fraction, strength, dstrength, tension, effect, force, mass, soil1,
                        coef, vecs, mblk, bed)
+    big = 0.0
+    first_nan = False
     for i in range(n - 2):
+        r = i + 1
+        g0 = wm * a1[r, 0] + alpha_m * a0[r, 0]          # the acceleration at alpha_m
+        g1 = wm * a1[r, 1] + alpha_m * a0[r, 1]
+        g2 = wm * a1[r, 2] + alpha_m * a0[r, 2]
         for p in range(3):
-            r = i + 1
-            res[i, p] = force[r, p] - dot3(mass[r, p, 0], mass[r, p, 1], mass[r, p, 2],
-                                           a_g[r, 0], a_g[r, 1], a_g[r, 2])
+            value = force[r, p] - dot3(mass[r, p, 0], mass[r, p, 1], mass[r, p, 2], g0, g1,
+                                       g2)
+            res[i, p] = value
+            a = abs(value)
+            if a != a:
+                if not first_nan:
+                    first_nan = True
+                    big = a
+            elif a > big and not first_nan:
+                big = a
+    return big, _force_scale(tension, par[HEAVIEST])
 
 
 @unmanaged
