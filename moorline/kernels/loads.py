@@ -277,11 +277,33 @@ def dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
     seabed's dF/dy, dF/dv and whether the node touches); scratch ``vecs`` (3, n_seg, 3)
     and ``mblk`` (n_seg, 3, 3).
 
-    A pass over the segments computes each one's tension, drag, added mass and soil
-    force; a pass over the nodes then sums each node's share once, in the order (and so
+    One pass over the segments computes each one's tension, drag, added mass and soil
+    force, and sums node j's share right after segment j's, once, in the order (and so
     with the sums, bit for bit) of an effect-by-effect assembly into zeroed arrays: the
     segment before the node, then the segment after it.
     """
+    _loads(y, v, soil0, mid_disp, seg, node, par, cz, cvel, delta, length, tau, fraction,
+           strength, dstrength, tension, effect, force, mass, soil1, coef, vecs, mblk, bed,
+           True)
+
+
+@unmanaged
+def dynamic_force_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
+                       delta, length, tau, fraction, strength, dstrength,
+                       tension, effect, force, mass, soil1, coef, vecs, mblk, bed):
+    """:func:`dynamic_loads_into` without the force of each effect (``effect`` is left
+    alone; ``force``, their sum, is the same to the bit): a time step's evaluation."""
+    _loads(y, v, soil0, mid_disp, seg, node, par, cz, cvel, delta, length, tau, fraction,
+           strength, dstrength, tension, effect, force, mass, soil1, coef, vecs, mblk, bed,
+           False)
+
+
+@inlined
+def _loads(y, v, soil0, mid_disp, seg, node, par, cz, cvel, delta, length, tau, fraction,
+           strength, dstrength, tension, effect, force, mass, soil1, coef, vecs, mblk, bed,
+           by_effect):
+    """The body of :func:`dynamic_loads_into` (``by_effect``: write ``effect``)."""
+
     n_seg = len(length)
     n = n_seg + 1
     geometry(y, delta, length, tau)
@@ -346,76 +368,88 @@ def dynamic_loads_into(y, v, soil0, mid_disp, seg, node, par, cz, cvel,
                 if has_cat:
                     m += at * tt
                 mblk[j, p, q] = mblk[j, q, p] = m
-        if not has_soil:
-            continue
-        # elastic-perfectly-plastic sliders (Eq. 30-31)
-        cap_t = par[E_T] * seg[j, DIAM] * strength[j]
-        cap_n = par[E_N] * par[NC_DYNAMIC] * seg[j, DIAM] * strength[j]
-        k_t, k_n = cap_t / slip, cap_n / slip
-        d0, d1, d2 = mid_disp[j, 0], mid_disp[j, 1], mid_disp[j, 2]
-        trial_t = dot3(soil0[j, 0] - k_t * d0, soil0[j, 1] - k_t * d1,
-                       soil0[j, 2] - k_t * d2, t0, t1, t2)
-        r0, r1, r2 = soil0[j, 0] - k_n * d0, soil0[j, 1] - k_n * d1, soil0[j, 2] - k_n * d2
-        # tn = (I - tau tau^T) r, each row summed as dot3
-        tn0 = dot3(1.0 - t0 * t0, 0.0 - t0 * t1, 0.0 - t0 * t2, r0, r1, r2)
-        tn1 = dot3(0.0 - t1 * t0, 1.0 - t1 * t1, 0.0 - t1 * t2, r0, r1, r2)
-        tn2 = dot3(0.0 - t2 * t0, 0.0 - t2 * t1, 1.0 - t2 * t2, r0, r1, r2)
-        f_t = min(max(trial_t, -cap_t), cap_t)
-        norm_n = math.sqrt(dot3(tn0, tn1, tn2, tn0, tn1, tn2))
-        sliding = norm_n > cap_n
-        safe = norm_n if norm_n > 0 else 1.0
-        scale = cap_n / safe if sliding else 1.0
-        stick = 1.0 if abs(trial_t) < cap_t else 0.0
-        s0, s1, s2 = f_t * t0 + scale * tn0, f_t * t1 + scale * tn1, f_t * t2 + scale * tn2
-        soil1[j, 0], soil1[j, 1], soil1[j, 2] = s0, s1, s2
-        vecs[2, j, 0], vecs[2, j, 1], vecs[2, j, 2] = 0.5 * s0, 0.5 * s1, 0.5 * s2
-        coef[C_KT, j], coef[C_KN, j] = stick * k_t, scale * k_n
-        coef[C_SLIDING, j] = 1.0 if sliding else 0.0
-        if sliding:
-            coef[C_RADIAL, j] = tn0 / safe
-            coef[C_RADIAL + 1, j] = tn1 / safe
-            coef[C_RADIAL + 2, j] = tn2 / safe
-    # every node: the segment before it, then the one after (as sums into zeroed arrays)
-    mud = par[MUDLINE]
-    for i in range(n):
-        before, after = i > 0, i < n_seg
-        for p in range(3):
-            e0 = e2 = e3 = 0.0
-            if before:
-                e0 = 0.0 - vecs[0, i - 1, p]
-                e2 = 0.0 + vecs[1, i - 1, p]
-                if has_soil:
-                    e3 = 0.0 + vecs[2, i - 1, p]
-            if after:
-                e0 = e0 + vecs[0, i, p]
-                e2 = e2 + vecs[1, i, p]
-                if has_soil:
-                    e3 = e3 + vecs[2, i, p]
-            effect[0, i, p], effect[2, i, p], effect[3, i, p] = e0, e2, e3
-            effect[1, i, p] = 0.0
-            effect[4, i, p] = 0.0
-            for q in range(p, 3):
-                m = 0.0
-                if before:
-                    m = 0.0 + mblk[i - 1, p, q]
-                if after:
-                    m = m + mblk[i, p, q]
-                mass[i, p, q] = mass[i, q, p] = m
-            mass[i, p, p] += node[i, MASS]
-        effect[1, i, 2] = -node[i, WEIGHT]
-        bed[i, 2] = 0.0
-        if not has_soil:
-            # penalty contact with a rigid mudline, damped (moorline.forces.seabed)
-            pen = mud - y[i, 2]
-            if pen > 0.0:
-                effect[4, i, 2], bed[i, 0], bed[i, 1] = _contact(node, par, i, pen, v[i, 2],
-                                                                 True)
-                bed[i, 2] = 1.0
-        for p in range(3):
-            force[i, p] = (((effect[0, i, p] + effect[1, i, p]) + effect[2, i, p])
-                           + effect[3, i, p]) + effect[4, i, p]
+        if has_soil:
+            # elastic-perfectly-plastic sliders (Eq. 30-31)
+            cap_t = par[E_T] * seg[j, DIAM] * strength[j]
+            cap_n = par[E_N] * par[NC_DYNAMIC] * seg[j, DIAM] * strength[j]
+            k_t, k_n = cap_t / slip, cap_n / slip
+            d0, d1, d2 = mid_disp[j, 0], mid_disp[j, 1], mid_disp[j, 2]
+            trial_t = dot3(soil0[j, 0] - k_t * d0, soil0[j, 1] - k_t * d1,
+                           soil0[j, 2] - k_t * d2, t0, t1, t2)
+            r0 = soil0[j, 0] - k_n * d0
+            r1 = soil0[j, 1] - k_n * d1
+            r2 = soil0[j, 2] - k_n * d2
+            # tn = (I - tau tau^T) r, each row summed as dot3
+            tn0 = dot3(1.0 - t0 * t0, 0.0 - t0 * t1, 0.0 - t0 * t2, r0, r1, r2)
+            tn1 = dot3(0.0 - t1 * t0, 1.0 - t1 * t1, 0.0 - t1 * t2, r0, r1, r2)
+            tn2 = dot3(0.0 - t2 * t0, 0.0 - t2 * t1, 1.0 - t2 * t2, r0, r1, r2)
+            f_t = min(max(trial_t, -cap_t), cap_t)
+            norm_n = math.sqrt(dot3(tn0, tn1, tn2, tn0, tn1, tn2))
+            sliding = norm_n > cap_n
+            safe = norm_n if norm_n > 0 else 1.0
+            scale = cap_n / safe if sliding else 1.0
+            stick = 1.0 if abs(trial_t) < cap_t else 0.0
+            s0 = f_t * t0 + scale * tn0
+            s1 = f_t * t1 + scale * tn1
+            s2 = f_t * t2 + scale * tn2
+            soil1[j, 0], soil1[j, 1], soil1[j, 2] = s0, s1, s2
+            vecs[2, j, 0], vecs[2, j, 1], vecs[2, j, 2] = 0.5 * s0, 0.5 * s1, 0.5 * s2
+            coef[C_KT, j], coef[C_KN, j] = stick * k_t, scale * k_n
+            coef[C_SLIDING, j] = 1.0 if sliding else 0.0
+            if sliding:
+                coef[C_RADIAL, j] = tn0 / safe
+                coef[C_RADIAL + 1, j] = tn1 / safe
+                coef[C_RADIAL + 2, j] = tn2 / safe
+        _node_sums(j, n_seg, y, v, node, par, vecs, mblk, has_soil, by_effect, effect,
+                   mass, force, bed)
+    _node_sums(n_seg, n_seg, y, v, node, par, vecs, mblk, has_soil, by_effect, effect, mass,
+               force, bed)
     if not has_soil:
         zero2(soil1)
+
+
+@inlined
+def _node_sums(i, n_seg, y, v, node, par, vecs, mblk, has_soil, by_effect, effect, mass,
+               force, bed):
+    """Node i's share of the segment before it, then of the one after it (as sums into
+    zeroed arrays), its weight and (without soil) its seabed contact: its force, each
+    effect's (when ``by_effect``), its mass, and in ``bed`` the contact's derivatives."""
+    before, after = i > 0, i < n_seg
+    # penalty contact with a rigid mudline, damped (moorline.forces.seabed)
+    bz = 0.0
+    bed[i, 2] = 0.0
+    if not has_soil:
+        pen = par[MUDLINE] - y[i, 2]
+        if pen > 0.0:
+            bz, bed[i, 0], bed[i, 1] = _contact(node, par, i, pen, v[i, 2], True)
+            bed[i, 2] = 1.0
+    weight = -node[i, WEIGHT]
+    for p in range(3):
+        e0 = e2 = e3 = 0.0
+        if before:
+            e0 = 0.0 - vecs[0, i - 1, p]
+            e2 = 0.0 + vecs[1, i - 1, p]
+            if has_soil:
+                e3 = 0.0 + vecs[2, i - 1, p]
+        if after:
+            e0 = e0 + vecs[0, i, p]
+            e2 = e2 + vecs[1, i, p]
+            if has_soil:
+                e3 = e3 + vecs[2, i, p]
+        e1 = weight if p == 2 else 0.0
+        e4 = bz if p == 2 else 0.0
+        if by_effect:
+            effect[0, i, p], effect[1, i, p], effect[2, i, p] = e0, e1, e2
+            effect[3, i, p], effect[4, i, p] = e3, e4
+        force[i, p] = (((e0 + e1) + e2) + e3) + e4
+        for q in range(p, 3):
+            m = 0.0
+            if before:
+                m = 0.0 + mblk[i - 1, p, q]
+            if after:
+                m = m + mblk[i, p, q]
+            mass[i, p, q] = mass[i, q, p] = m
+        mass[i, p, p] += node[i, MASS]
 
 
 @unmanaged

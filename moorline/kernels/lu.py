@@ -93,28 +93,57 @@ def factor(diag, upper, lower, lu, piv, w):
     """Factorise J over the interior nodes 1..n-2 of a whole-line block-tridiagonal matrix
     (``diag`` (n, 3, 3), ``upper``/``lower`` (n-1, 3, 3)) into ``lu`` (n-2, 3, 3), ``piv``
     (n-2, 3) and ``w`` (n-2, 3, 3). Returns False if a pivot is zero (J singular)."""
+    return _factor(diag, upper, lower, lu, piv, w, lu[0], lu[0], False)
+
+
+@unmanaged
+def factor_solve(diag, upper, lower, lu, piv, w, rhs, x):
+    """:func:`factor`, then ``x = J^-1 rhs`` as :func:`solve` gives it, the forward
+    substitution done block by block with the factorisation (its chain of dependent
+    operations runs beside the factorisation's instead of after it; the same operations,
+    bit for bit). Returns False if a pivot is zero (``x`` is then not the solution)."""
+    if not _factor(diag, upper, lower, lu, piv, w, rhs, x, True):
+        return False
+    _back(w, x)
+    return True
+
+
+@inlined
+def _factor(diag, upper, lower, lu, piv, w, rhs, x, forward):
+    """The body of :func:`factor` and :func:`factor_solve` (``forward``: also the forward
+    substitution of ``rhs`` into ``x``)."""
     m = len(diag) - 2
     # W of the block before (zero before the first: D'_0 = D_0 exactly, see below)
     w00 = w01 = w02 = w10 = w11 = w12 = w20 = w21 = w22 = 0.0
+    x0 = x1 = x2 = 0.0
     for i in range(m):
         d = diag[i + 1]
         a00, a01, a02 = d[0, 0], d[0, 1], d[0, 2]
         a10, a11, a12 = d[1, 0], d[1, 1], d[1, 2]
         a20, a21, a22 = d[2, 0], d[2, 1], d[2, 2]
+        b0 = b1 = b2 = 0.0
+        if forward:
+            b0, b1, b2 = rhs[i, 0], rhs[i, 1], rhs[i, 2]
         if i > 0:
             lo = lower[i]
             l0, l1, l2 = lo[0, 0], lo[0, 1], lo[0, 2]
             a00 -= (l0 * w00 + l1 * w10) + l2 * w20
             a01 -= (l0 * w01 + l1 * w11) + l2 * w21
             a02 -= (l0 * w02 + l1 * w12) + l2 * w22
+            if forward:
+                b0 -= (l0 * x0 + l1 * x1) + l2 * x2
             l0, l1, l2 = lo[1, 0], lo[1, 1], lo[1, 2]
             a10 -= (l0 * w00 + l1 * w10) + l2 * w20
             a11 -= (l0 * w01 + l1 * w11) + l2 * w21
             a12 -= (l0 * w02 + l1 * w12) + l2 * w22
+            if forward:
+                b1 -= (l0 * x0 + l1 * x1) + l2 * x2
             l0, l1, l2 = lo[2, 0], lo[2, 1], lo[2, 2]
             a20 -= (l0 * w00 + l1 * w10) + l2 * w20
             a21 -= (l0 * w01 + l1 * w11) + l2 * w21
             a22 -= (l0 * w02 + l1 * w12) + l2 * w22
+            if forward:
+                b2 -= (l0 * x0 + l1 * x1) + l2 * x2
         ok, p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22 = _factor3(
             a00, a01, a02, a10, a11, a12, a20, a21, a22)
         f = lu[i]
@@ -124,6 +153,10 @@ def factor(diag, upper, lower, lu, piv, w):
         piv[i, 0], piv[i, 1], piv[i, 2] = p0, p1, 2
         if not ok:
             return False
+        if forward:
+            x0, x1, x2 = _solve3(p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22, b0, b1,
+                                 b2)
+            x[i, 0], x[i, 1], x[i, 2] = x0, x1, x2
         if i < m - 1:
             u = upper[i + 1]
             w00, w10, w20 = _solve3(p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22,
@@ -155,7 +188,13 @@ def solve(lower, lu, piv, w, rhs, x):
         x0, x1, x2 = _solve3(piv[i, 0], piv[i, 1], f[0, 0], f[0, 1], f[0, 2], f[1, 0],
                              f[1, 1], f[1, 2], f[2, 0], f[2, 1], f[2, 2], b0, b1, b2)
         x[i, 0], x[i, 1], x[i, 2] = x0, x1, x2
-    for i in range(m - 2, -1, -1):
+    _back(w, x)
+
+
+@inlined
+def _back(w, x):
+    """The back substitution ``x_i -= W_i x_(i+1)`` of :func:`solve`."""
+    for i in range(len(x) - 2, -1, -1):
         g = w[i]
         x0 = x[i, 0] - ((g[0, 0] * x[i + 1, 0] + g[0, 1] * x[i + 1, 1]) + g[0, 2] * x[i + 1, 2])
         x1 = x[i, 1] - ((g[1, 0] * x[i + 1, 0] + g[1, 1] * x[i + 1, 1]) + g[1, 2] * x[i + 1, 2])

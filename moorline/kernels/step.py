@@ -15,9 +15,9 @@ from ..dynamics.step import STATE_PASSES
 from ..newton import MIN_DAMPING, REVERSAL_COSINE
 from .jit import inlined, kernel, unmanaged
 from .layout import EA, HAS_SOIL, HEAVIEST, L
-from .loads import (N_COEF, add_spring_upper, dot3, dynamic_jacobian_into, dynamic_loads_into,
+from .loads import (N_COEF, add_spring_upper, dot3, dynamic_force_into, dynamic_jacobian_into,
                     zero2, zero3)
-from .lu import factor, solve
+from .lu import factor_solve, solve
 
 # status codes of newton_step
 CONVERGED, NOT_CONVERGED = 0, 1
@@ -273,12 +273,11 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
             # Deuflhard's natural monotonicity test (moorline.newton.damped_step)
             factorisations += 1
             _floor(j_d, s_d)
-            if not factor(s_d, j_u, j_u, lu, piv, w):
-                break
             for i in range(m):
                 for p in range(3):
                     rhs[i, p] = -res[i, p]
-            solve(j_u, lu, piv, w, rhs, step)
+            if not factor_solve(s_d, j_u, j_u, lu, piv, w, rhs, step):
+                break
             size = _capped(step, max_step)
             for i in range(n):
                 for p in range(3):
@@ -304,13 +303,12 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
             iteration += 1
             continue
         # plain correction, solved as an active set of taut and slack segments
-        if not factor(j_d, j_u, j_u, lu, piv, w):
-            break
-        factorisations += 1
         for i in range(m):
             for p in range(3):
                 rhs[i, p] = -res[i, p]
-        solve(j_u, lu, piv, w, rhs, step)
+        if not factor_solve(j_d, j_u, j_u, lu, piv, w, rhs, step):
+            break
+        factorisations += 1
         for j in range(n_seg):
             assumed[j] = tension[j] > 0.0
         singular = False
@@ -341,14 +339,13 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
                 for p in range(3):
                     for q in range(3):
                         s_u[j, p, q] = j_u[j, p, q] + c_u[j, p, q] * wf
-            if not factor(s_d, s_u, s_u, lu, piv, w):
-                singular = True
-                break
-            factorisations += 1
             for i in range(m):
                 for p in range(3):
                     rhs[i, p] = -(res[i, p] + change[i + 1, p])
-            solve(s_u, lu, piv, w, rhs, step)
+            if not factor_solve(s_d, s_u, s_u, lu, piv, w, rhs, step):
+                singular = True
+                break
+            factorisations += 1
         if singular:
             break
         # a correction that undoes the last is halved (the cosine test of
@@ -381,7 +378,7 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
         for j in range(n_seg):
             for p in range(3):
                 mid_disp[j, p] = 0.5 * (y1[j, p] + y1[j + 1, p]) - mid0[j, p]
-        dynamic_loads_into(y1, v1, soil0, mid_disp, seg, node, par, cz, cvel, delta,
+        dynamic_force_into(y1, v1, soil0, mid_disp, seg, node, par, cz, cvel, delta,
                            length, tau, fraction, strength, dstrength, tension, effect, force,
                            mass, soil1, coef, vecs, mblk, bed)
         evaluations += 1
@@ -430,7 +427,7 @@ def _evaluate(y1, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f, gamm
     for j in range(n - 1):
         for p in range(3):
             mid_disp[j, p] = 0.5 * (y_at[j, p] + y_at[j + 1, p]) - mid0[j, p]
-    dynamic_loads_into(y_at, v_at, soil0, mid_disp, seg, node, par, cz, cvel, delta, length,
+    dynamic_force_into(y_at, v_at, soil0, mid_disp, seg, node, par, cz, cvel, delta, length,
                        tau, fraction, strength, dstrength, tension, effect, force, mass, soil1,
                        coef, vecs, mblk, bed)
     big = 0.0
