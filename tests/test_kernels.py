@@ -352,10 +352,15 @@ def test_each_kernel_is_compiled_once(case):
     """Every kernel has one signature after the runs above (models with and without a
     current, soil, damping; states restored): an array typed differently (read-only, as an
     immutable model's, or not contiguous) would compile the kernels again, for a minute."""
-    from moorline.kernels import loads, statics, step
+    from moorline.kernels import advance, loads, statics, step
     run(side_current(case("A")), "numba", 0.3)
+    sim = LineSimulator(case("D"), backend="numba")
+    sim.initialise()
+    sim.advance(0.35, list(case("D").fairlead), [0.1, 0.0, 0.0])
+    sim.advance(0.45, case("D").fairlead + 0.1)
     for kernel in (loads.static_loads, loads.dynamic_loads, statics.solve_static,
-                   step.newton_step, step.advance_steps):
+                   step.newton_step, step.advance_steps, advance.along_path,
+                   advance.to_point):
         assert len(kernel.signatures) == 1, kernel
 
 

@@ -12,7 +12,10 @@ scheme, settings and reach in one float array (:func:`pack_fixed`), ``out``
 packs one), then the result's copies of the positions and velocities (n rows each), the
 node forces F - M a (n rows), the fairlead force and the anchor force (one row each);
 ``lines`` (3, n - 1): the segment tension, embedded fraction and the result's copy of the
-tension; the stepper's workspace (:func:`moorline.kernels.step.workspace`).
+tension; ``scratch`` (:func:`scratch_for`) for the step ends and motions; the stepper's
+workspace (:func:`moorline.kernels.step.workspace`). The entries allocate nothing, so
+they are compiled without numba's reference counting (:func:`moorline.kernels.jit.unmanaged`:
+their call from Python costs half as much per array).
 
 A call that cannot be made here (the end point out of reach or not finite, a velocity not
 finite, the end time not after the start) returns :data:`REFUSED` having written nothing:
@@ -25,13 +28,15 @@ import math
 
 import numpy as np
 
-from .jit import kernel
-from .paths import (N_PATH, THREE, TWO, fairlead_motion, fill_hermite, hermite_template,
-                    within_reach)
+from .jit import unmanaged
+from .paths import (HERMITE, KIND, N_PATH, P1, THREE, TWO, V1, fairlead_motion,
+                    fill_hermite, hermite_template, within_reach)
 from .step import CONVERGED, advance_steps
 
-#: Status of a call the simulator's Python path must make instead (nothing written).
-REFUSED = -1
+#: Status of a call the simulator's Python path must make instead (nothing written), and
+#: of a call whose ``scratch`` is too short for its steps (nothing written: the steps
+#: needed in place of the steps done).
+REFUSED, MORE_STEPS = -1, -2
 #: Header entries of ``fixed``: the node count and the lengths of its blocks.
 NODES, SEG_COLS, N_SCHEME, N_SETTINGS, N_PARS, N_CURRENT = range(6)
 N_HEADER = 6
@@ -58,7 +63,7 @@ def out_rows(n: int) -> int:
     return 7 * n + 1
 
 
-@kernel
+@unmanaged
 def _unpack(fixed):
     """The arrays of ``fixed`` (views)."""
     n = int(fixed[NODES])
@@ -81,40 +86,58 @@ def _unpack(fixed):
     return scheme, settings, fixed[REACH:REACH + N_REACH], seg, node, par, cz, cvel
 
 
-@kernel
-def _times(start, time, dt_max):
+@unmanaged
+def _times(start, time, dt_max, times):
     """The ends of the equal steps from ``start`` to ``time`` no longer than ``dt_max``
-    (as :meth:`LineSimulator._equal_steps`)."""
+    (as :meth:`LineSimulator._equal_steps`) into ``times[:steps + 1]``; the number of
+    steps, or minus it when ``times`` is too short for them (nothing written)."""
     span = time - start
     steps = max(1, int(math.ceil(span / dt_max * (1 - 1e-12))))
-    times = np.empty(steps + 1)
+    if steps + 1 > times.shape[0]:
+        return -steps
     for k in range(steps):
         times[k] = start + span * k / steps
     times[steps] = time
-    return times
+    return steps
 
 
-@kernel
-def along_path(state0, start, time, dt_max, path, fixed, out, lines,
+@unmanaged
+def _scratch(scratch):
+    """The views of ``scratch`` (:func:`scratch_for`): a packed path, the step ends and the
+    fairlead's motions."""
+    cap = (scratch.shape[0] - N_PATH - 1) // 10
+    o = N_PATH + cap + 1
+    return scratch[:N_PATH], scratch[N_PATH:o], scratch[o:o + 9 * cap].reshape((cap, 3, 3))
+
+
+def scratch_for(steps: int) -> np.ndarray:
+    """The ``scratch`` of the entries for calls of up to ``steps`` steps (a call of more
+    returns :data:`MORE_STEPS` and the steps it needs, having written nothing)."""
+    return np.zeros(N_PATH + 1 + 10 * steps)
+
+
+@unmanaged
+def along_path(state0, start, time, dt_max, path, fixed, out, lines, scratch,
                w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags, s33, s3):
     """The equal steps from ``start`` to ``time`` [s], no longer than ``dt_max``, the
     fairlead on the packed ``path``; (status, steps done, iterations and residual of the
     last step tried, evaluations, factorisations)."""
     if not (time > start and time - start < math.inf):
         return REFUSED, 0, 0, 0.0, 0, 0
-    times = _times(start, time, dt_max)
-    steps = times.shape[0] - 1
-    motions = np.empty((steps, 3, 3))
+    _, times, motions = _scratch(scratch)
+    steps = _times(start, time, dt_max, times)
+    if steps < 0:
+        return MORE_STEPS, -steps, 0, 0.0, 0, 0
     for k in range(steps):
         fairlead_motion(path, times[k + 1], motions[k])
     end = motions[steps - 1, 0]
-    return _steps(state0, times, motions, fixed, out, lines, w33n, w33s, w3n, w3s, w1s,
-                  dstrength, piv, flags, s33, s3, end[0], end[1], end[2])
+    return _steps(state0, times[:steps + 1], motions[:steps], fixed, out, lines, w33n, w33s,
+                  w3n, w3s, w1s, dstrength, piv, flags, s33, s3, end[0], end[1], end[2])
 
 
-@kernel
+@unmanaged
 def to_point(state0, start, time, dt_max, x, y, z, vx, vy, vz, linear, fixed, out, lines,
-             w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags, s33, s3):
+             scratch, w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags, s33, s3):
     """:func:`along_path` with the fairlead moving from the state's fairlead (its
     position and velocity) to (x, y, z) [m] with the velocity (vx, vy, vz) [m/s] at
     ``time`` along the cubic Hermite path of
@@ -125,22 +148,25 @@ def to_point(state0, start, time, dt_max, x, y, z, vx, vy, vz, linear, fixed, ou
     n = (state0.shape[0] + 1) // 4
     if not linear and not (math.isfinite(vx) and math.isfinite(vy) and math.isfinite(vz)):
         return REFUSED, 0, 0, 0.0, 0, 0
-    path = np.zeros(N_PATH)                          # KIND: HERMITE
+    path, times, motions = _scratch(scratch)
+    steps = _times(start, time, dt_max, times)
+    if steps < 0:
+        return MORE_STEPS, -steps, 0, 0.0, 0, 0
+    path[KIND] = HERMITE
     path[TWO], path[THREE] = fixed[EXPONENTS], fixed[EXPONENTS + 1]
-    fill_hermite(path, start, time, state0[n - 1], np.array((x, y, z)), state0[2 * n - 1],
-                 np.array((vx, vy, vz)), linear)
-    times = _times(start, time, dt_max)
-    steps = times.shape[0] - 1
-    motions = np.empty((steps, 3, 3))
+    path[P1], path[P1 + 1], path[P1 + 2] = x, y, z
+    path[V1], path[V1 + 1], path[V1 + 2] = vx, vy, vz
+    fill_hermite(path, start, time, state0[n - 1], path[P1:P1 + 3], state0[2 * n - 1],
+                 path[V1:V1 + 3], linear)
     for k in range(steps):
         fairlead_motion(path, times[k + 1], motions[k])
     # the target is checked (LineSimulator.advance), not the path's end (the same point
     # where everything is finite)
-    return _steps(state0, times, motions, fixed, out, lines, w33n, w33s, w3n, w3s, w1s,
-                  dstrength, piv, flags, s33, s3, x, y, z)
+    return _steps(state0, times[:steps + 1], motions[:steps], fixed, out, lines, w33n, w33s,
+                  w3n, w3s, w1s, dstrength, piv, flags, s33, s3, x, y, z)
 
 
-@kernel
+@unmanaged
 def _steps(state0, times, motions, fixed, out, lines, w33n, w33s, w3n, w3s, w1s,
            dstrength, piv, flags, s33, s3, x, y, z):
     """The reach check of the end point (x, y, z) [m], the steps, and on success the
@@ -175,6 +201,8 @@ def warm(line, workspace) -> None:
     n = len(line[1])
     fixed = pack_fixed(line, np.zeros(4), np.zeros(4), [0.0] * N_REACH)
     state, out, lines = np.zeros((4 * n - 1, 3)), np.empty((out_rows(n), 3)), np.empty((3, n - 1))
-    along_path(state, 0.0, 0.0, 0.1, hermite_template(), fixed, out, lines, *workspace)
+    scratch = scratch_for(1)
+    along_path(state, 0.0, 0.0, 0.1, hermite_template(), fixed, out, lines, scratch,
+               *workspace)
     to_point(state, 0.0, 0.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, True, fixed, out, lines,
-             *workspace)
+             scratch, *workspace)

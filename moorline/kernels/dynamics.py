@@ -134,6 +134,7 @@ class CompiledAdvance:
         self._reach = reach_of(model)
         self._fixed: tuple = (None, None, None, None)
         self._path: tuple = (None, None)
+        self._scratch = advance.scratch_for(8)
         line = stepper.line
         advance.warm((line.seg, line.node, line.par, line.cz, line.cvel), stepper._workspace)
 
@@ -165,9 +166,13 @@ class CompiledAdvance:
             return None
         stepper = self.stepper
         out, lines = np.empty((self._rows, 3)), np.empty((3, self.nodes - 1))
-        outcome = self._kernels.along_path(
-            stepper.packed_state(state), start, time, float(sim.dt_max), packed,
-            self._fixed_of(sim), out, lines, *stepper._workspace)
+        while True:
+            outcome = self._kernels.along_path(
+                stepper.packed_state(state), start, time, float(sim.dt_max), packed,
+                self._fixed_of(sim), out, lines, self._scratch, *stepper._workspace)
+            if outcome[0] != self._kernels.MORE_STEPS:
+                break
+            self._scratch = self._kernels.scratch_for(outcome[1])
         if outcome[0] == _kernels.CONVERGED:
             return self._adopt(sim, state, time, out, lines, outcome)
         if outcome[0] == self._kernels.REFUSED:
@@ -186,9 +191,14 @@ class CompiledAdvance:
         out, lines = np.empty((self._rows, 3)), np.empty((3, self.nodes - 1))
         x, y, z = target
         vx, vy, vz = velocity
-        outcome = self._kernels.to_point(
-            stepper.packed_state(state), start, time, float(sim.dt_max), x, y, z, vx, vy, vz,
-            linear, self._fixed_of(sim), out, lines, *stepper._workspace)
+        while True:
+            outcome = self._kernels.to_point(
+                stepper.packed_state(state), start, time, float(sim.dt_max), x, y, z, vx,
+                vy, vz, linear, self._fixed_of(sim), out, lines, self._scratch,
+                *stepper._workspace)
+            if outcome[0] != self._kernels.MORE_STEPS:
+                break
+            self._scratch = self._kernels.scratch_for(outcome[1])
         if outcome[0] == _kernels.CONVERGED:
             return self._adopt(sim, state, time, out, lines, outcome)
         if outcome[0] == self._kernels.REFUSED:
