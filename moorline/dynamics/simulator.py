@@ -155,8 +155,7 @@ class LineSimulator:
         self.backend = "numba" if isinstance(self.forces, CompiledLineForces) else "numpy"
         if self.backend == "numba":
             from ..kernels.cache import warm
-            from ..kernels.dynamics import CompiledStepper
-            from ..kernels.dynamics import CompiledAdvance
+            from ..kernels.dynamics import CompiledAdvance, CompiledStepper
             warm()              # compile (or load) here, not in the first step
             self._step = CompiledStepper(self.forces.line)
             self._compiled = CompiledAdvance(self._step, model)
@@ -219,6 +218,8 @@ class LineSimulator:
         ``time`` is given, along the cubic Hermite path matching the velocity of the previous
         call's end and ``velocity`` at this one's.
         """
+        # the numba backend's equal steps in one compiled call (CompiledAdvance); what it
+        # does not take (other inputs, errors, adaptive steps) goes the Python way below
         state = self._state
         compiled = self._compiled
         if (compiled is not None and state is not None and type(time) is float
@@ -254,7 +255,7 @@ class LineSimulator:
         ConfigError  if the path's end point is out of the line's reach.
         ConvergenceError  if a step fails (see the class).
         """
-        state = self._state
+        state = self._state                     # the compiled call, as in advance()
         compiled = self._compiled
         if (compiled is not None and state is not None and type(time) is float
                 and not self.adaptive and type(self)._newton_step is _NEWTON_STEP):
