@@ -502,70 +502,85 @@ def _jacobian(tau, coef, bed, blocks, mass, wf, cv, cm, jy_d, jy_u, jv_d, jv_u, 
     n_seg = tau.shape[0]
     for j in range(n_seg + 1):
         if j < n_seg:
-            axial, geo, cc = coef[C_AXIAL, j], coef[C_GEO, j], coef[C_DAMP, j]
-            cn, speed, safe = coef[C_CN, j], coef[C_SPEED, j], coef[C_SAFE, j]
-            c2 = coef[C_CT, j]
-            k_t, k_n = coef[C_KT, j], coef[C_KN, j]
-            sliding = coef[C_SLIDING, j] != 0.0
-            for p in range(3):
-                vp = coef[C_VN + p, j]
-                for q in range(p, 3):
-                    tt = tau[j, p] * tau[j, q]
-                    pr = (1.0 if p == q else 0.0) - tt
-                    ky = axial * tt + geo * pr
-                    d = -0.25 * (cn * (speed * pr + vp * coef[C_VN + q, j] / safe) + c2 * tt)
-                    blocks[0, j, p, q] = ky
-                    blocks[2, j, p, q] = d
-                    if damped:
-                        kv = cc * tt
-                        blocks[1, j, p, q] = kv
-                        d = (0.0 + kv) + d
-                    else:
-                        d = 0.0 + d
-                    ky = 0.0 + ky
-                    if has_soil:
-                        radial = (coef[C_RADIAL + p, j] * coef[C_RADIAL + q, j] if sliding
-                                  else 0.0)
-                        hk = 0.5 * (0.5 * (-k_t * tt - k_n * (pr - radial)))
-                        blocks[3, j, p, q] = hk
-                        ky = ky + hk
-                    if combine:
-                        jy_u[j, p, q] = jy_u[j, q, p] = ky * wf + d * cv
-                    else:
-                        jy_u[j, p, q] = jy_u[j, q, p] = ky
-                        jv_u[j, p, q] = jv_u[j, q, p] = d
-        # node j: the segment before it (j - 1), then the one after (j)
-        i = j
-        before, after = i > 0, i < n_seg
-        contact = bed[i, 2] != 0.0
-        for p in range(3):
-            for q in range(p, 3):
-                ky = kv = d = hk = 0.0
-                if before:
-                    ky = 0.0 - blocks[0, i - 1, p, q]
-                    d = 0.0 + blocks[2, i - 1, p, q]
-                    if damped:
-                        kv = 0.0 - blocks[1, i - 1, p, q]
-                    if has_soil:
-                        hk = 0.0 + blocks[3, i - 1, p, q]
-                if after:
-                    ky = ky - blocks[0, i, p, q]
-                    d = d + blocks[2, i, p, q]
-                    if damped:
-                        kv = kv - blocks[1, i, p, q]
-                    if has_soil:
-                        hk = hk + blocks[3, i, p, q]
+            segment_blocks(j, tau, coef, blocks, wf, cv, jy_u, jv_u, damped, has_soil,
+                           combine)
+        node_blocks(j, n_seg, bed, blocks, mass, wf, cv, cm, jy_d, jv_d, damped, has_soil,
+                    combine)
+
+
+@inlined
+def segment_blocks(j, tau, coef, blocks, wf, cv, jy_u, jv_u, damped, has_soil, combine):
+    """Segment j's blocks of :func:`dynamic_jacobian_into`: its upper blocks, and its
+    share of its nodes' (the entries p <= q) in ``blocks``."""
+    axial, geo, cc = coef[C_AXIAL, j], coef[C_GEO, j], coef[C_DAMP, j]
+    cn, speed, safe = coef[C_CN, j], coef[C_SPEED, j], coef[C_SAFE, j]
+    c2 = coef[C_CT, j]
+    k_t, k_n = coef[C_KT, j], coef[C_KN, j]
+    sliding = coef[C_SLIDING, j] != 0.0
+    for p in range(3):
+        vp = coef[C_VN + p, j]
+        for q in range(p, 3):
+            tt = tau[j, p] * tau[j, q]
+            pr = (1.0 if p == q else 0.0) - tt
+            ky = axial * tt + geo * pr
+            d = -0.25 * (cn * (speed * pr + vp * coef[C_VN + q, j] / safe) + c2 * tt)
+            blocks[0, j, p, q] = ky
+            blocks[2, j, p, q] = d
+            if damped:
+                kv = cc * tt
+                blocks[1, j, p, q] = kv
+                d = (0.0 + kv) + d
+            else:
+                d = 0.0 + d
+            ky = 0.0 + ky
+            if has_soil:
+                radial = (coef[C_RADIAL + p, j] * coef[C_RADIAL + q, j] if sliding
+                          else 0.0)
+                hk = 0.5 * (0.5 * (-k_t * tt - k_n * (pr - radial)))
+                blocks[3, j, p, q] = hk
+                ky = ky + hk
+            if combine:
+                jy_u[j, p, q] = jy_u[j, q, p] = ky * wf + d * cv
+            else:
+                jy_u[j, p, q] = jy_u[j, q, p] = ky
+                jv_u[j, p, q] = jv_u[j, q, p] = d
+
+
+@inlined
+def node_blocks(i, n_seg, bed, blocks, mass, wf, cv, cm, jy_d, jv_d, damped, has_soil,
+                combine):
+    """Node i's diagonal blocks of :func:`dynamic_jacobian_into` from the shares in
+    ``blocks`` of the segments before and after it (both formed)."""
+    before, after = i > 0, i < n_seg
+    contact = bed[i, 2] != 0.0
+    for p in range(3):
+        for q in range(p, 3):
+            ky = kv = d = hk = 0.0
+            if before:
+                ky = 0.0 - blocks[0, i - 1, p, q]
+                d = 0.0 + blocks[2, i - 1, p, q]
+                if damped:
+                    kv = 0.0 - blocks[1, i - 1, p, q]
                 if has_soil:
-                    ky = ky + hk
-                kv = kv + d
-                if contact and p == 2 and q == 2:
-                    ky += bed[i, 0]
-                    kv += bed[i, 1]
-                if combine:
-                    jy_d[i, p, q] = jy_d[i, q, p] = ky * wf + kv * cv - cm * mass[i, p, q]
-                else:
-                    jy_d[i, p, q] = jy_d[i, q, p] = ky
-                    jv_d[i, p, q] = jv_d[i, q, p] = kv
+                    hk = 0.0 + blocks[3, i - 1, p, q]
+            if after:
+                ky = ky - blocks[0, i, p, q]
+                d = d + blocks[2, i, p, q]
+                if damped:
+                    kv = kv - blocks[1, i, p, q]
+                if has_soil:
+                    hk = hk + blocks[3, i, p, q]
+            if has_soil:
+                ky = ky + hk
+            kv = kv + d
+            if contact and p == 2 and q == 2:
+                ky += bed[i, 0]
+                kv += bed[i, 1]
+            if combine:
+                jy_d[i, p, q] = jy_d[i, q, p] = ky * wf + kv * cv - cm * mass[i, p, q]
+            else:
+                jy_d[i, p, q] = jy_d[i, q, p] = ky
+                jv_d[i, p, q] = jv_d[i, q, p] = kv
 
 
 @kernel

@@ -93,83 +93,105 @@ def factor(diag, upper, lower, lu, piv, w):
     """Factorise J over the interior nodes 1..n-2 of a whole-line block-tridiagonal matrix
     (``diag`` (n, 3, 3), ``upper``/``lower`` (n-1, 3, 3)) into ``lu`` (n-2, 3, 3), ``piv``
     (n-2, 3) and ``w`` (n-2, 3, 3). Returns False if a pivot is zero (J singular)."""
-    return _factor(diag, upper, lower, lu, piv, w, lu[0], lu[0], False)
+    return _factor(diag, upper, lower, lu, piv, w, lu[0], lu[0], False, True)
 
 
 @unmanaged
-def factor_solve(diag, upper, lower, lu, piv, w, rhs, x):
+def factor_solve(diag, upper, lower, lu, piv, w, rhs, x, keep):
     """:func:`factor`, then ``x = J^-1 rhs`` as :func:`solve` gives it, the forward
     substitution done block by block with the factorisation (its chain of dependent
     operations runs beside the factorisation's instead of after it; the same operations,
-    bit for bit). Returns False if a pivot is zero (``x`` is then not the solution)."""
-    if not _factor(diag, upper, lower, lu, piv, w, rhs, x, True):
+    bit for bit). Returns False if a pivot is zero (``x`` is then not the solution).
+
+    Unless ``keep``, only ``w`` of the factors is written (all the back substitution
+    needs): for a matrix solved once."""
+    if keep:
+        ok = _factor(diag, upper, lower, lu, piv, w, rhs, x, True, True)
+    else:
+        ok = _factor(diag, upper, lower, lu, piv, w, rhs, x, True, False)
+    if not ok:
         return False
     _back(w, x)
     return True
 
 
 @inlined
-def _factor(diag, upper, lower, lu, piv, w, rhs, x, forward):
+def _factor(diag, upper, lower, lu, piv, w, rhs, x, forward, keep):
     """The body of :func:`factor` and :func:`factor_solve` (``forward``: also the forward
-    substitution of ``rhs`` into ``x``)."""
+    substitution of ``rhs`` into ``x``; ``keep``: write ``lu`` and ``piv``)."""
     m = len(diag) - 2
     # W of the block before (zero before the first: D'_0 = D_0 exactly, see below)
     w00 = w01 = w02 = w10 = w11 = w12 = w20 = w21 = w22 = 0.0
     x0 = x1 = x2 = 0.0
     for i in range(m):
-        d = diag[i + 1]
-        a00, a01, a02 = d[0, 0], d[0, 1], d[0, 2]
-        a10, a11, a12 = d[1, 0], d[1, 1], d[1, 2]
-        a20, a21, a22 = d[2, 0], d[2, 1], d[2, 2]
-        b0 = b1 = b2 = 0.0
+        ok, w00, w01, w02, w10, w11, w12, w20, w21, w22, x0, x1, x2 = factor_block(
+            i, m, diag, upper, lower, lu, piv, w, rhs, x, forward, keep,
+            w00, w01, w02, w10, w11, w12, w20, w21, w22, x0, x1, x2)
+        if not ok:
+            return False
+    return True
+
+
+@inlined
+def factor_block(i, m, diag, upper, lower, lu, piv, w, rhs, x, forward, keep,
+                 w00, w01, w02, w10, w11, w12, w20, w21, w22, x0, x1, x2):
+    """Block i of :func:`_factor`, given W and the solution of block i - 1 (zeros before
+    the first): its factors (into ``lu``, ``piv`` when ``keep``), its W (into ``w``) and
+    (``forward``) its forward substitution (into ``x``). Returns (ok, its W, its
+    solution's three entries)."""
+    d = diag[i + 1]
+    a00, a01, a02 = d[0, 0], d[0, 1], d[0, 2]
+    a10, a11, a12 = d[1, 0], d[1, 1], d[1, 2]
+    a20, a21, a22 = d[2, 0], d[2, 1], d[2, 2]
+    b0 = b1 = b2 = 0.0
+    if forward:
+        b0, b1, b2 = rhs[i, 0], rhs[i, 1], rhs[i, 2]
+    if i > 0:
+        lo = lower[i]
+        l0, l1, l2 = lo[0, 0], lo[0, 1], lo[0, 2]
+        a00 -= (l0 * w00 + l1 * w10) + l2 * w20
+        a01 -= (l0 * w01 + l1 * w11) + l2 * w21
+        a02 -= (l0 * w02 + l1 * w12) + l2 * w22
         if forward:
-            b0, b1, b2 = rhs[i, 0], rhs[i, 1], rhs[i, 2]
-        if i > 0:
-            lo = lower[i]
-            l0, l1, l2 = lo[0, 0], lo[0, 1], lo[0, 2]
-            a00 -= (l0 * w00 + l1 * w10) + l2 * w20
-            a01 -= (l0 * w01 + l1 * w11) + l2 * w21
-            a02 -= (l0 * w02 + l1 * w12) + l2 * w22
-            if forward:
-                b0 -= (l0 * x0 + l1 * x1) + l2 * x2
-            l0, l1, l2 = lo[1, 0], lo[1, 1], lo[1, 2]
-            a10 -= (l0 * w00 + l1 * w10) + l2 * w20
-            a11 -= (l0 * w01 + l1 * w11) + l2 * w21
-            a12 -= (l0 * w02 + l1 * w12) + l2 * w22
-            if forward:
-                b1 -= (l0 * x0 + l1 * x1) + l2 * x2
-            l0, l1, l2 = lo[2, 0], lo[2, 1], lo[2, 2]
-            a20 -= (l0 * w00 + l1 * w10) + l2 * w20
-            a21 -= (l0 * w01 + l1 * w11) + l2 * w21
-            a22 -= (l0 * w02 + l1 * w12) + l2 * w22
-            if forward:
-                b2 -= (l0 * x0 + l1 * x1) + l2 * x2
-        ok, p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22 = _factor3(
-            a00, a01, a02, a10, a11, a12, a20, a21, a22)
+            b0 -= (l0 * x0 + l1 * x1) + l2 * x2
+        l0, l1, l2 = lo[1, 0], lo[1, 1], lo[1, 2]
+        a10 -= (l0 * w00 + l1 * w10) + l2 * w20
+        a11 -= (l0 * w01 + l1 * w11) + l2 * w21
+        a12 -= (l0 * w02 + l1 * w12) + l2 * w22
+        if forward:
+            b1 -= (l0 * x0 + l1 * x1) + l2 * x2
+        l0, l1, l2 = lo[2, 0], lo[2, 1], lo[2, 2]
+        a20 -= (l0 * w00 + l1 * w10) + l2 * w20
+        a21 -= (l0 * w01 + l1 * w11) + l2 * w21
+        a22 -= (l0 * w02 + l1 * w12) + l2 * w22
+        if forward:
+            b2 -= (l0 * x0 + l1 * x1) + l2 * x2
+    ok, p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22 = _factor3(
+        a00, a01, a02, a10, a11, a12, a20, a21, a22)
+    if keep:
         f = lu[i]
         f[0, 0], f[0, 1], f[0, 2] = a00, a01, a02
         f[1, 0], f[1, 1], f[1, 2] = a10, a11, a12
         f[2, 0], f[2, 1], f[2, 2] = a20, a21, a22
         piv[i, 0], piv[i, 1], piv[i, 2] = p0, p1, 2
-        if not ok:
-            return False
-        if forward:
-            x0, x1, x2 = _solve3(p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22, b0, b1,
-                                 b2)
-            x[i, 0], x[i, 1], x[i, 2] = x0, x1, x2
-        if i < m - 1:
-            u = upper[i + 1]
-            w00, w10, w20 = _solve3(p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22,
-                                    u[0, 0], u[1, 0], u[2, 0])
-            w01, w11, w21 = _solve3(p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22,
-                                    u[0, 1], u[1, 1], u[2, 1])
-            w02, w12, w22 = _solve3(p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22,
-                                    u[0, 2], u[1, 2], u[2, 2])
-            g = w[i]
-            g[0, 0], g[0, 1], g[0, 2] = w00, w01, w02
-            g[1, 0], g[1, 1], g[1, 2] = w10, w11, w12
-            g[2, 0], g[2, 1], g[2, 2] = w20, w21, w22
-    return True
+    if not ok:
+        return False, w00, w01, w02, w10, w11, w12, w20, w21, w22, x0, x1, x2
+    if forward:
+        x0, x1, x2 = _solve3(p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22, b0, b1, b2)
+        x[i, 0], x[i, 1], x[i, 2] = x0, x1, x2
+    if i < m - 1:
+        u = upper[i + 1]
+        w00, w10, w20 = _solve3(p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22,
+                                u[0, 0], u[1, 0], u[2, 0])
+        w01, w11, w21 = _solve3(p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22,
+                                u[0, 1], u[1, 1], u[2, 1])
+        w02, w12, w22 = _solve3(p0, p1, a00, a01, a02, a10, a11, a12, a20, a21, a22,
+                                u[0, 2], u[1, 2], u[2, 2])
+        g = w[i]
+        g[0, 0], g[0, 1], g[0, 2] = w00, w01, w02
+        g[1, 0], g[1, 1], g[1, 2] = w10, w11, w12
+        g[2, 0], g[2, 1], g[2, 2] = w20, w21, w22
+    return True, w00, w01, w02, w10, w11, w12, w20, w21, w22, x0, x1, x2
 
 
 @unmanaged

@@ -14,10 +14,10 @@ import numpy as np
 from ..dynamics.step import STATE_PASSES
 from ..newton import MIN_DAMPING, REVERSAL_COSINE
 from .jit import inlined, kernel, unmanaged
-from .layout import EA, HAS_SOIL, HEAVIEST, L
+from .layout import DAMPED, EA, HAS_SOIL, HEAVIEST, L
 from .loads import (N_COEF, add_spring_upper, dot3, dynamic_force_into, dynamic_jacobian_into,
-                    zero2, zero3)
-from .lu import factor_solve, solve
+                    node_blocks, segment_blocks, zero2, zero3)
+from .lu import _back, factor_block, factor_solve, solve
 
 # status codes of newton_step
 CONVERGED, NOT_CONVERGED = 0, 1
@@ -267,16 +267,16 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
         # the Newton matrix wf dF/dy + wf c_v dF/dv - wm c_a M of the last evaluation,
         # built only now (the evaluation that converges needs none)
         newton[0], newton[1], newton[2] = wf, wf * c_v, wm * c_a
-        dynamic_jacobian_into(par, tau, coef, bed, blocks, mass, newton, j_d, j_u, jv_d,
-                              jv_u)
         if damped_after >= 0 and iteration >= damped_after:
+            dynamic_jacobian_into(par, tau, coef, bed, blocks, mass, newton, j_d, j_u, jv_d,
+                                  jv_u)
             # Deuflhard's natural monotonicity test (moorline.newton.damped_step)
             factorisations += 1
             _floor(j_d, s_d)
             for i in range(m):
                 for p in range(3):
                     rhs[i, p] = -res[i, p]
-            if not factor_solve(s_d, j_u, j_u, lu, piv, w, rhs, step):
+            if not factor_solve(s_d, j_u, j_u, lu, piv, w, rhs, step, True):
                 break
             size = _capped(step, max_step)
             for i in range(n):
@@ -306,7 +306,8 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
         for i in range(m):
             for p in range(3):
                 rhs[i, p] = -res[i, p]
-        if not factor_solve(j_d, j_u, j_u, lu, piv, w, rhs, step):
+        if not _newton_solve(par, tau, coef, bed, blocks, mass, newton, j_d, j_u, lu, piv, w,
+                             rhs, step):
             break
         factorisations += 1
         for j in range(n_seg):
@@ -342,7 +343,7 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
             for i in range(m):
                 for p in range(3):
                     rhs[i, p] = -(res[i, p] + change[i + 1, p])
-            if not factor_solve(s_d, s_u, s_u, lu, piv, w, rhs, step):
+            if not factor_solve(s_d, s_u, s_u, lu, piv, w, rhs, step, False):
                 singular = True
                 break
             factorisations += 1
@@ -412,21 +413,24 @@ def _evaluate(y1, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f, gamm
         v1[0, p] = 0.0
         a1[n - 1, p] = fairlead[2, p]
         v1[n - 1, p] = fairlead[1, p]
-    for i in range(1, n - 1):
+    shifted = alpha_f != 0.0
+    for i in range(1, n):
         for p in range(3):
-            acc = c_a * (y1[i, p] - pred[i, p])
-            a1[i, p] = acc
-            v1[i, p] = v0[i, p] + dt * ((1.0 - gamma) * a0[i, p] + gamma * acc)
+            if i < n - 1:
+                acc = c_a * (y1[i, p] - pred[i, p])
+                a1[i, p] = acc
+                v1[i, p] = v0[i, p] + dt * ((1.0 - gamma) * a0[i, p] + gamma * acc)
+            if not shifted:
+                mid_disp[i - 1, p] = 0.5 * (y1[i - 1, p] + y1[i, p]) - mid0[i - 1, p]
     y_at, v_at = y1, v1
-    if alpha_f != 0.0:
+    if shifted:
         for i in range(n):
             for p in range(3):
                 y_g[i, p] = wf * y1[i, p] + alpha_f * y0[i, p]
                 v_g[i, p] = wf * v1[i, p] + alpha_f * v0[i, p]
+                if i > 0:
+                    mid_disp[i - 1, p] = 0.5 * (y_g[i - 1, p] + y_g[i, p]) - mid0[i - 1, p]
         y_at, v_at = y_g, v_g
-    for j in range(n - 1):
-        for p in range(3):
-            mid_disp[j, p] = 0.5 * (y_at[j, p] + y_at[j + 1, p]) - mid0[j, p]
     dynamic_force_into(y_at, v_at, soil0, mid_disp, seg, node, par, cz, cvel, delta, length,
                        tau, fraction, strength, dstrength, tension, effect, force, mass, soil1,
                        coef, vecs, mblk, bed)
@@ -449,6 +453,56 @@ def _evaluate(y1, y0, v0, a0, soil0, pred, mid0, dt, c_a, alpha_m, alpha_f, gamm
             elif a > big and not first_nan:
                 big = a
     return big, _force_scale(tension, par[HEAVIEST])
+
+
+@unmanaged
+def _newton_solve(par, tau, coef, bed, blocks, mass, newton, j_d, j_u, lu, piv, w, rhs, x):
+    """The Newton matrix (:func:`dynamic_jacobian_into`'s, with ``newton``) into ``j_d``
+    and ``j_u``, and ``x`` = its inverse times ``rhs`` (:func:`moorline.kernels.lu.
+    factor_solve`'s, only W of the factors kept), block by block: the blocks of node
+    k + 1 and segment k + 1 are formed just before block k is factorised, so that their
+    arithmetic (throughput) runs beside the factorisation's chain of dependent operations
+    (latency). The same operations as the two calls, bit for bit. Returns False if a pivot
+    is zero (the matrix is then not all formed)."""
+    damped = par[DAMPED] != 0.0
+    has_soil = par[HAS_SOIL] != 0.0
+    wf, cv, cm = newton[0], newton[1], newton[2]
+    if damped:
+        if has_soil:
+            return _assemble_solve(tau, coef, bed, blocks, mass, wf, cv, cm, j_d, j_u, lu,
+                                   piv, w, rhs, x, True, True)
+        return _assemble_solve(tau, coef, bed, blocks, mass, wf, cv, cm, j_d, j_u, lu, piv,
+                               w, rhs, x, True, False)
+    if has_soil:
+        return _assemble_solve(tau, coef, bed, blocks, mass, wf, cv, cm, j_d, j_u, lu, piv,
+                               w, rhs, x, False, True)
+    return _assemble_solve(tau, coef, bed, blocks, mass, wf, cv, cm, j_d, j_u, lu, piv, w,
+                           rhs, x, False, False)
+
+
+@inlined
+def _assemble_solve(tau, coef, bed, blocks, mass, wf, cv, cm, j_d, j_u, lu, piv, w, rhs, x,
+                    damped, has_soil):
+    """The body of :func:`_newton_solve` for the switches given."""
+    n_seg = tau.shape[0]
+    m = n_seg - 1
+    segment_blocks(0, tau, coef, blocks, wf, cv, j_u, j_u, damped, has_soil, True)
+    node_blocks(0, n_seg, bed, blocks, mass, wf, cv, cm, j_d, j_d, damped, has_soil, True)
+    w00 = w01 = w02 = w10 = w11 = w12 = w20 = w21 = w22 = 0.0
+    x0 = x1 = x2 = 0.0
+    for k in range(m):
+        segment_blocks(k + 1, tau, coef, blocks, wf, cv, j_u, j_u, damped, has_soil, True)
+        node_blocks(k + 1, n_seg, bed, blocks, mass, wf, cv, cm, j_d, j_d, damped, has_soil,
+                    True)
+        ok, w00, w01, w02, w10, w11, w12, w20, w21, w22, x0, x1, x2 = factor_block(
+            k, m, j_d, j_u, j_u, lu, piv, w, rhs, x, True, False,
+            w00, w01, w02, w10, w11, w12, w20, w21, w22, x0, x1, x2)
+        if not ok:
+            return False
+    node_blocks(n_seg, n_seg, bed, blocks, mass, wf, cv, cm, j_d, j_d, damped, has_soil,
+                True)
+    _back(w, x)
+    return True
 
 
 @unmanaged
