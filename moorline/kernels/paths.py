@@ -48,14 +48,15 @@ def pack_path(path) -> np.ndarray | None:
     Python)."""
     from ..dynamics.paths import FairleadPath
     from ..motions import Harmonic, MotionPath, Surge
-    out = hermite_template()
     if type(path) is FairleadPath:
+        out = hermite_template()
         out[T0], out[T1] = path.t0, path.t1
         for start, rows in zip((P0, P1, V0, V1), path._rows):
             out[start:start + 3] = rows
         return out
     if type(path) is not MotionPath or type(path.motion) not in (Surge, Harmonic):
         return None
+    out = hermite_template()
     motion = path.motion
     out[SPAN] = motion.ramp_periods * motion.period
     out[OMEGA] = 2 * np.pi / motion.period
