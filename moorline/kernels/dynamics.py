@@ -161,41 +161,31 @@ class CompiledAdvance:
             from .paths import pack_path
             packed = pack_path(path)
             self._path = (path, packed)        # held: its id is not reused meanwhile
-        start = state.time
-        if packed is None or type(start) is not float:
+        if packed is None or type(state.time) is not float:
             return None
-        stepper = self.stepper
-        out, lines = np.empty((self._rows, 3)), np.empty((3, self.nodes - 1))
-        while True:
-            outcome = self._kernels.along_path(
-                stepper.packed_state(state), start, time, float(sim.dt_max), packed,
-                self._fixed_of(sim), out, lines, self._scratch, *stepper._workspace)
-            if outcome[0] != self._kernels.MORE_STEPS:
-                break
-            self._scratch = self._kernels.scratch_for(outcome[1])
-        if outcome[0] == _kernels.CONVERGED:
-            return self._adopt(sim, state, time, out, lines, outcome)
-        if outcome[0] == self._kernels.REFUSED:
-            return None
-        return sim._after_failure(state, time, path, path(time), out[:4 * self.nodes - 1],
-                                  outcome)
+        return self._advance(sim, state, time, self._kernels.along_path, (packed,), path)
 
     def to_point(self, sim, state: SimulatorState, time: float, target, velocity,
                  linear: bool):
         """``sim.advance(time, target, velocity)`` (``linear``: no velocity given), the
         target and velocity three floats each (None: not made, see the class)."""
-        start = state.time
-        if type(start) is not float:
+        if type(state.time) is not float:
             return None
-        stepper = self.stepper
-        out, lines = np.empty((self._rows, 3)), np.empty((3, self.nodes - 1))
         x, y, z = target
         vx, vy, vz = velocity
+        return self._advance(sim, state, time, self._kernels.to_point,
+                             (x, y, z, vx, vy, vz, linear), None)
+
+    def _advance(self, sim, state: SimulatorState, time: float, entry, inputs: tuple, path):
+        """The call of ``entry`` (:func:`moorline.kernels.advance.along_path` or
+        ``to_point``, ``inputs`` its arguments after ``dt_max``; ``path`` the Python path
+        its retries follow, None: the Hermite path of ``to_point``'s inputs)."""
+        stepper = self.stepper
+        out, lines = np.empty((self._rows, 3)), np.empty((3, self.nodes - 1))
         while True:
-            outcome = self._kernels.to_point(
-                stepper.packed_state(state), start, time, float(sim.dt_max), x, y, z, vx,
-                vy, vz, linear, self._fixed_of(sim), out, lines, self._scratch,
-                *stepper._workspace)
+            outcome = entry(stepper.packed_state(state), state.time, time, float(sim.dt_max),
+                            *inputs, self._fixed_of(sim), out, lines, self._scratch,
+                            *stepper._workspace)
             if outcome[0] != self._kernels.MORE_STEPS:
                 break
             self._scratch = self._kernels.scratch_for(outcome[1])
@@ -203,11 +193,12 @@ class CompiledAdvance:
             return self._adopt(sim, state, time, out, lines, outcome)
         if outcome[0] == self._kernels.REFUSED:
             return None
-        from ..dynamics.paths import FairleadPath     # the retries need it in Python
-        p0, p1 = state.positions[-1], np.array(target, dtype=float)
-        path = (FairleadPath.linear(start, time, p0, p1) if linear else
-                FairleadPath(start, time, p0, p1, state.velocities[-1].copy(),
-                             np.array(velocity, dtype=float)))
+        if path is None:                              # the retries need it in Python
+            from ..dynamics.paths import FairleadPath
+            start, p0, p1 = state.time, state.positions[-1], np.array(inputs[:3])
+            path = (FairleadPath.linear(start, time, p0, p1) if inputs[6] else
+                    FairleadPath(start, time, p0, p1, state.velocities[-1].copy(),
+                                 np.array(inputs[3:6])))
         return sim._after_failure(state, time, path, path(time), out[:4 * self.nodes - 1],
                                   outcome)
 
