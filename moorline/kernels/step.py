@@ -316,16 +316,19 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
         for _ in range(STATE_PASSES):
             same = True
             for j in range(n_seg):
-                for p in range(3):
-                    d = delta[j, p]
-                    if j < n_seg - 1:
-                        d += wf * step[j, p]
-                    if j > 0:
-                        d -= wf * step[j - 1, p]
-                    k[0, p] = d
-                d2 = dot3(k[0, 0], k[0, 1], k[0, 2], k[0, 0], k[0, 1], k[0, 2])
-                after[j] = d2 > seg[j, L] ** 2
-                if after[j] != assumed[j]:
+                # the chord after the correction (as the alpha point moves: wf times it)
+                d0, d1, d2 = delta[j, 0], delta[j, 1], delta[j, 2]
+                if j < n_seg - 1:
+                    d0 += wf * step[j, 0]
+                    d1 += wf * step[j, 1]
+                    d2 += wf * step[j, 2]
+                if j > 0:
+                    d0 -= wf * step[j - 1, 0]
+                    d1 -= wf * step[j - 1, 1]
+                    d2 -= wf * step[j - 1, 2]
+                taut = dot3(d0, d1, d2, d0, d1, d2) > seg[j, L] ** 2
+                after[j] = taut
+                if taut != assumed[j]:
                     same = False
             if same:
                 break
