@@ -13,14 +13,17 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import signal
 import subprocess
 import sys
+import warnings
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 from optional_deps import require
+from test_fmu_cache import EXIT_ABORT
 
 from moorline.banded import BlockTridiagonal, banded_solver
 from moorline.dynamics import LineSimulator
@@ -313,10 +316,17 @@ def test_a_fresh_fmu_loads_its_shipped_kernels_instead_of_compiling(tmp_path):
     build_fmu = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(build_fmu)
     fmu = build_fmu.build("xiong2016-A", tmp_path)
-    first = float(subprocess.run([sys.executable, "-c", FIRST_STEP_SCRIPT, str(fmu)],
-                                 capture_output=True, text=True, check=True,
-                                 timeout=600).stdout.split()[-1])
-    assert first < 1.0
+    done = subprocess.run([sys.executable, "-c", FIRST_STEP_SCRIPT, str(fmu)],
+                          capture_output=True, text=True, timeout=600)
+    if done.returncode == -signal.SIGABRT and done.stderr.strip() == EXIT_ABORT \
+            and done.stdout.strip():
+        # pythonfmu 0.7.0's known abort at the child's exit, after its report (README,
+        # Known issues; tolerated with a warning as in test_fmu_cache.run_child): this test
+        # is about the shipped kernel cache. Any other failure still fails it.
+        warnings.warn(f"the FMU child aborted at exit after its report: {EXIT_ABORT}")
+    else:
+        assert done.returncode == 0, done.stderr[-3000:]
+    assert float(done.stdout.split()[-1]) < 1.0
 
 
 class RisingCurrent:
