@@ -96,4 +96,5 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from moorline.fmu.process_exit import exit_process
+    exit_process(main())      # pythonfmu's exit-time bug: moorline.fmu.process_exit

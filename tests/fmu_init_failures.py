@@ -66,5 +66,6 @@ def main(fmu: str, kn_config: str) -> dict:
 
 
 if __name__ == "__main__":
+    from moorline.fmu.process_exit import exit_process
     print(json.dumps(main(*sys.argv[1:])))
-    sys.stdout.flush()
+    exit_process(0)           # pythonfmu's exit-time bug: moorline.fmu.process_exit

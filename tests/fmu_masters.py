@@ -81,4 +81,5 @@ def main(argv: list[str]) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    from moorline.fmu.process_exit import exit_process
+    exit_process(main(sys.argv[1:]))    # pythonfmu's exit-time bug: moorline.fmu.process_exit

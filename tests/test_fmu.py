@@ -195,6 +195,8 @@ def test_bundled_code_runs_a_moving_fairlead_in_a_fresh_process(fmu, tmp_path):
                    if k.startswith("moorline_fmu_") and k.endswith("dynamics.simulator")]
         print(json.dumps({{"files": bundled, "rows": [list(map(float, r))[1:]
                                                       for r in result]}}))
+        from moorline.fmu.process_exit import exit_process
+        exit_process(0)    # pythonfmu's exit-time bug: moorline.fmu.process_exit
     """)
     done = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, capture_output=True,
                           text=True, timeout=120)

@@ -78,6 +78,12 @@ slave.terminate()
 slave.freeInstance()
 print(json.dumps({"setup": t1 - t0, "first_step": steps[0], "tension": tension,
                   "messages": messages}))
+# not a plain exit: pythonfmu's exit-time bug (moorline.fmu.process_exit, README Known issue);
+# written out here, not imported: this child must not import the installed moorline
+import atexit, os
+atexit._run_exitfuncs()
+sys.stdout.flush()
+os._exit(0)
 """
 
 

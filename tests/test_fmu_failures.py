@@ -130,6 +130,8 @@ def test_a_bad_built_in_config_fails_instantiation_cleanly(tmp_path):
             print("refused:", type(exc).__name__, exc)
         else:
             raise SystemExit("instantiated")
+        from moorline.fmu.process_exit import exit_process
+        exit_process(0)    # pythonfmu's exit-time bug: moorline.fmu.process_exit
     """)
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                           timeout=120)
