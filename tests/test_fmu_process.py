@@ -161,3 +161,30 @@ def test_memory_per_instantiate_free_cycle_is_small(fmu_path):
     per_cycle = (report["after_all"] - report["after_100"]) / (report["cycles"] - 100)
     assert per_cycle <= 20.0, report
     assert report["sys_path"] < 20, report
+
+
+@pytest.mark.slow
+def test_a_process_that_ran_an_fmu_exits_with_its_own_code_after_its_exit_work(fmu_path,
+                                                                               tmp_path):
+    """moorline.fmu.process_exit: with an FMU's library loaded, exit_process(code) runs the
+    atexit functions and ends with ``code`` (not pythonfmu's exit-time abort, README Known
+    issue); before any FMU it reports no library loaded."""
+    script = f"""
+import atexit, sys
+from moorline.fmu.process_exit import exit_process, fmu_libraries_loaded
+from moorline.fmu.host import FmuFile, FmuInstance
+before = fmu_libraries_loaded()
+atexit.register(print, "atexit ran")
+from moorline.io.config import load_config
+line = FmuInstance(FmuFile.open({str(fmu_path)!r}), config="xiong2016-A")
+line.step(0.0, 0.1, list(map(float, load_config("xiong2016-A").fairlead)))
+line.close()
+print("loaded", before, fmu_libraries_loaded())
+exit_process(3)
+"""
+    codes = [subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                            timeout=300, cwd=tmp_path) for _ in range(3)]
+    for done in codes:
+        assert done.returncode == 3, done.stderr[-2000:]
+        assert "loaded False True" in done.stdout and done.stdout.rstrip().endswith(
+            "atexit ran"), done.stdout
