@@ -51,7 +51,8 @@ def assert_same_state(fast, plain):
     assert a.to_bytes() == b.to_bytes()
     for x, y in zip(fast.lines, plain.lines):
         assert x.stats == y.stats
-        np.testing.assert_array_equal(x._fairlead_velocity, y._fairlead_velocity)
+        # where the next call's Hermite path starts: the fairlead's velocity
+        np.testing.assert_array_equal(x.state.velocities[-1], y.state.velocities[-1])
         assert x.state.time == y.state.time
 
 

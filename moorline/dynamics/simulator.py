@@ -303,14 +303,6 @@ class LineSimulator:
                                        residual, owned=owned)
         return self._result
 
-    @property
-    def _fairlead_velocity(self) -> np.ndarray:
-        """The fairlead's velocity at the end of the last call [m/s] (where the next
-        call's Hermite path starts): the state's."""
-        if self._state is None:
-            return np.zeros(3)
-        return self._state.velocities[-1].copy()
-
     def _require_started(self) -> None:
         if self._state is None:
             raise RuntimeError("call initialise() first")
