@@ -50,8 +50,14 @@ def surge_run(model, backend: str, duration: float, output_dt: float = DEFAULT_D
     return time.perf_counter() - t0, sim, peak
 
 
-def best(model, backend: str, duration: float, repeats: int = REPEATS):
+def best(model, backend: str, duration: float, repeats: int = REPEATS,
+         least: float = 0.0):
+    """The fastest of ``repeats`` runs of :func:`surge_run`, or of as many more as make
+    ``least`` seconds of timed loops in all (a run of a few milliseconds, as the 36-segment
+    line's 40 steps, is otherwise at the mercy of one scheduler tick or cache miss)."""
     runs = [surge_run(model, backend, duration) for _ in range(repeats)]
+    while sum(run[0] for run in runs) < least and len(runs) < 1000:
+        runs.append(surge_run(model, backend, duration))
     return min(runs, key=lambda run: run[0])
 
 
@@ -132,12 +138,13 @@ def breakdown() -> None:
 
 
 def scaling() -> None:
-    print("\nWall time per step with the kernels, Case D, the first 40 steps of the ramp:")
+    print("\nWall time per step with the kernels, Case D, the first 40 steps of the ramp "
+          "(the fastest of the runs in 0.5 s, at least 3):")
     base = None
     for factor in (1, 4, 16, 64):
         model = refined(load_config("xiong2016-D"), factor)
         steps = 40
-        wall, sim, _ = best(model, "numba", steps * DEFAULT_DT_MAX)
+        wall, sim, _ = best(model, "numba", steps * DEFAULT_DT_MAX, least=0.5)
         n = sim.mesh.n_segments
         per_evaluation = wall / sim.stats.evaluations
         base = base or per_evaluation / n

@@ -53,11 +53,19 @@ class LineResult:
     velocities: np.ndarray | None = field(default=None, repr=False)
 
     def _derive(self, name: str):
-        """A derived field still pending (read through :class:`_Pending`): the touchdown
-        point is computed alone when it is asked for first (an FMU serves it after every
-        step, never the embedded lengths); the embedded lengths use the segment lengths
-        computed with it. The numpy reference gives all four at once."""
+        """A field still pending (read through :class:`_Pending`). A result of the
+        compiled advance (:func:`compiled_result`) makes the views of its arrays when one
+        of them is first read (a time loop reading only the tensions makes none). The
+        touchdown point is computed alone when it is asked for first (an FMU serves it
+        after every step, never the embedded lengths); the embedded lengths use the
+        segment lengths computed with it. The numpy reference gives all four at once."""
         own = self.__dict__
+        views = own.pop("_views", None)
+        if views is not None:
+            shown, own["_pending"] = views[0](*views[1:])
+            own.update(zip(_SHOWN, shown))
+            if name in _SHOWN:
+                return own[name]
         pending = own.get("_pending")
         if pending is None:
             raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
@@ -86,21 +94,6 @@ class LineResult:
 
     __hash__ = None                     # a value holding arrays: equal, not hashable
 
-    @property
-    def fairlead_tension(self) -> float:
-        """[N]"""
-        return _magnitude(self.fairlead_force)
-
-    @property
-    def anchor_tension(self) -> float:
-        """[N]"""
-        return _magnitude(self.anchor_force)
-
-    @property
-    def tdp_tension(self) -> float:
-        """[N]"""
-        return _magnitude(self.tdp_force)
-
     def to_dict(self) -> dict:
         """JSON-ready summary in SI units."""
         out = {
@@ -125,10 +118,11 @@ class LineResult:
 
 
 class _Pending:
-    """A derived field of :class:`LineResult` on the class: a non-data descriptor, so a
-    value in the instance's ``__dict__`` (given, or computed once) is read directly and
-    this is reached only while the field is pending (no failed lookup first, as a
-    ``__getattr__`` would need: the touchdown point is read after every step)."""
+    """A field of :class:`LineResult` that a result may compute when first read, on the
+    class: a non-data descriptor, so a value in the instance's ``__dict__`` (given, or
+    computed once) is read directly and this is reached only while the field is pending
+    (no failed lookup first, as a ``__getattr__`` would need: the results' fields are read
+    after every step)."""
 
     __slots__ = ("name",)
 
@@ -141,12 +135,31 @@ class _Pending:
         return result._derive(self.name)
 
 
+class _Tension:
+    """The magnitude [N] of one of a :class:`LineResult`'s force fields, computed when
+    first read and kept (a non-data descriptor, as :class:`_Pending`; a result of the
+    compiled advance is given its end tensions, the kernel's :func:`_magnitude`)."""
+
+    __slots__ = ("name", "force")
+
+    def __init__(self, name: str, force: str):
+        self.name, self.force = name, force
+
+    def __get__(self, result, owner=None):
+        if result is None:
+            return self
+        value = result.__dict__[self.name] = _magnitude(getattr(result, self.force))
+        return value
+
+
 def _magnitude(vector) -> float:
-    """Euclidean norm: the same sqrt of the same dot product as ``np.linalg.norm``, without
-    its overhead (the tensions are read after every step)."""
-    v = vector if type(vector) is np.ndarray and vector.ndim == 1 \
-        else np.asarray(vector, dtype=float).ravel()
-    return math.sqrt(v.dot(v))
+    """Euclidean norm [N] of a 3-vector, its squares summed as the kernels' ``dot3``
+    (:mod:`moorline.kernels.loads`) sums them, ``(x x + z z) + y y``, in IEEE doubles: the
+    compiled advance computes the end tensions with the same operations, bit for bit
+    (numpy's ``dot`` would use the BLAS, whose fused multiply-adds depend on the CPU)."""
+    x, y, z = (vector.tolist() if type(vector) is np.ndarray
+               else np.asarray(vector, dtype=float).tolist())
+    return math.sqrt((x * x + z * z) + y * y)
 
 
 def _last_crossing(z: np.ndarray, mudline: float) -> int | None:
@@ -216,19 +229,18 @@ def line_result(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarr
     return result
 
 
-def compiled_result(positions: np.ndarray, velocities: np.ndarray, tension: np.ndarray,
-                    fairlead_force: np.ndarray, anchor_force: np.ndarray, pending: tuple,
-                    iterations: int, residual: float, time: float) -> LineResult:
-    """The :class:`LineResult` of :func:`line_result` (``owned``) from arrays that are the
-    result's own already (the compiled advance writes its copies,
-    :mod:`moorline.kernels.advance`): the shown fields as given, ``pending`` the
-    arguments of :func:`_derived` (positions, tension, node force, fraction,
-    unstretched, mudline), written by nobody later."""
+def compiled_result(views: tuple, iterations: int, residual: float, time: float,
+                    fairlead_tension: float, anchor_tension: float) -> LineResult:
+    """The :class:`LineResult` of :func:`line_result` (``owned``) from the compiled
+    advance's output arrays (:mod:`moorline.kernels.advance`: its copies are the result's
+    own, written by nobody later), given its end tensions [N] (:func:`_magnitude`'s
+    arithmetic). ``views`` = (maker, arguments...): ``maker(arguments...)`` gives the shown arrays in
+    :data:`_SHOWN`'s order and the arguments of :func:`_derived` (positions, tension, node
+    force, fraction, unstretched, mudline), called when the first of them is read."""
     result = LineResult.__new__(LineResult)
-    result.__dict__.update(positions=positions, segment_tension=tension,
-                           fairlead_force=fairlead_force, anchor_force=anchor_force,
-                           iterations=iterations, residual=residual, time=time,
-                           velocities=velocities, _pending=pending)
+    result.__dict__.update(iterations=iterations, residual=residual, time=time,
+                           fairlead_tension=fairlead_tension, anchor_tension=anchor_tension,
+                           _views=views)
     return result
 
 
@@ -237,9 +249,15 @@ def compiled_result(positions: np.ndarray, velocities: np.ndarray, tension: np.n
 _TOUCHDOWN = ("tdp_position", "tdp_force")
 _EMBEDDED = ("embedded_length", "embedded_unstretched_length")
 _DERIVED = _TOUCHDOWN + _EMBEDDED
-for _name in _DERIVED:
+#: The arrays of a result of :func:`compiled_result` made when one of them is first read.
+_SHOWN = ("positions", "velocities", "segment_tension", "fairlead_force", "anchor_force")
+for _name in _DERIVED + _SHOWN:
     setattr(LineResult, _name, _Pending(_name))
 del _name
+for _name, _force in (("fairlead_tension", "fairlead_force"),
+                      ("anchor_tension", "anchor_force"), ("tdp_tension", "tdp_force")):
+    setattr(LineResult, _name, _Tension(_name, _force))
+del _name, _force
 #: The module name of this copy's derived-fields kernel (an FMU loads the package under a
 #: name of its own, and the host may have imported another moorline whose warm flag says
 #: nothing about this one).

@@ -84,6 +84,8 @@ def test_the_touchdown_point_read_first_is_computed_without_the_embedded_lengths
     sim = LineSimulator(case("A"), backend="numba")
     x0 = sim.initialise().positions[-1].copy()
     res = sim.advance(0.1, x0 + [0.5, 0.0, 0.0])
+    assert "_pending" not in res.__dict__ and "positions" not in res.__dict__
+    res.positions               # a compiled advance's result makes its views when first read
     twin = results.line_result(*res.__dict__["_pending"])
     tdp_first = [res.tdp_position, res.tdp_force, res.tdp_tension]
     assert "embedded_length" not in res.__dict__ and "_pending" in res.__dict__

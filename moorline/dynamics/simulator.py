@@ -372,9 +372,10 @@ class LineSimulator:
         """The end of a call of :class:`~moorline.kernels.dynamics.CompiledAdvance` from
         ``state`` to ``time`` along ``path`` (``end`` its value at ``time``) whose step
         did not converge: ``packed`` the state at that step's start, ``outcome`` the
-        call's (status, steps done, iterations, residual, evaluations, factorisations).
+        call's (status, steps done, iterations, residual, evaluations, factorisations,
+        ...).
         The step is retried and the steps after it made as :meth:`_compiled_steps` does."""
-        _, done, iterations, residual, evaluations, factorisations = outcome
+        _, done, iterations, residual, evaluations, factorisations = outcome[:6]
         at = functools.partial(_memo, path, time, end)
         times, motions = self._equal_steps(state.time, time, at, end)
         reached = self._step.unpacked(times[done], packed, state.step, state.error)

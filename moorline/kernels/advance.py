@@ -29,6 +29,7 @@ import math
 import numpy as np
 
 from .jit import unmanaged
+from .loads import dot3
 from .paths import (HERMITE, KIND, N_PATH, P1, THREE, TWO, V1, fairlead_motion,
                     fill_hermite, hermite_template, within_reach)
 from .step import CONVERGED, advance_steps
@@ -121,13 +122,15 @@ def along_path(state0, start, time, dt_max, path, fixed, out, lines, scratch,
                w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags, s33, s3):
     """The equal steps from ``start`` to ``time`` [s], no longer than ``dt_max``, the
     fairlead on the packed ``path``; (status, steps done, iterations and residual of the
-    last step tried, evaluations, factorisations)."""
+    last step tried, evaluations, factorisations, and on success the fairlead and anchor
+    tensions [N], the magnitudes of the end forces as :func:`moorline.results._magnitude`
+    computes them)."""
     if not (time > start and time - start < math.inf):
-        return REFUSED, 0, 0, 0.0, 0, 0
+        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0
     _, times, motions = _scratch(scratch)
     steps = _times(start, time, dt_max, times)
     if steps < 0:
-        return MORE_STEPS, -steps, 0, 0.0, 0, 0
+        return MORE_STEPS, -steps, 0, 0.0, 0, 0, 0.0, 0.0
     for k in range(steps):
         fairlead_motion(path, times[k + 1], motions[k])
     end = motions[steps - 1, 0]
@@ -144,14 +147,14 @@ def to_point(state0, start, time, dt_max, x, y, z, vx, vy, vz, linear, fixed, ou
     :class:`~moorline.dynamics.paths.FairleadPath`, or, when ``linear``, along the chord
     (:meth:`FairleadPath.linear`)."""
     if not (time > start and time - start < math.inf):
-        return REFUSED, 0, 0, 0.0, 0, 0
+        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0
     n = (state0.shape[0] + 1) // 4
     if not linear and not (math.isfinite(vx) and math.isfinite(vy) and math.isfinite(vz)):
-        return REFUSED, 0, 0, 0.0, 0, 0
+        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0
     path, times, motions = _scratch(scratch)
     steps = _times(start, time, dt_max, times)
     if steps < 0:
-        return MORE_STEPS, -steps, 0, 0.0, 0, 0
+        return MORE_STEPS, -steps, 0, 0.0, 0, 0, 0.0, 0.0
     path[KIND] = HERMITE
     path[TWO], path[THREE] = fixed[EXPONENTS], fixed[EXPONENTS + 1]
     path[P1], path[P1 + 1], path[P1 + 2] = x, y, z
@@ -170,28 +173,32 @@ def to_point(state0, start, time, dt_max, x, y, z, vx, vy, vz, linear, fixed, ou
 def _steps(state0, times, motions, fixed, out, lines, w33n, w33s, w3n, w3s, w1s,
            dstrength, piv, flags, s33, s3, x, y, z):
     """The reach check of the end point (x, y, z) [m], the steps, and on success the
-    result's copies."""
+    result's copies and end tensions."""
     n = (state0.shape[0] + 1) // 4
     scheme, settings, reach, seg, node, par, cz, cvel = _unpack(fixed)
     if not within_reach(reach, fixed[EXPONENTS], x, y, z):
-        return REFUSED, 0, 0, 0.0, 0, 0
+        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0
     r = 4 * n - 1
     node_force = out[r + 2 * n:r + 3 * n]
     status, done, iterations, residual, evaluations, factorisations = advance_steps(
         state0, times, motions, scheme, settings, seg, node, par, cz, cvel, out[:r],
         node_force, lines[0], lines[1], w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags,
         s33, s3)
-    if status == CONVERGED:
-        for i in range(n):
-            for p in range(3):
-                out[r + i, p] = out[i, p]
-                out[r + n + i, p] = out[n + i, p]
+    if status != CONVERGED:
+        return status, done, iterations, residual, evaluations, factorisations, 0.0, 0.0
+    for i in range(n):
         for p in range(3):
-            out[r + 3 * n, p] = node_force[n - 1, p]
-            out[r + 3 * n + 1, p] = node_force[0, p]
-        for j in range(n - 1):
-            lines[2, j] = lines[0, j]
-    return status, done, iterations, residual, evaluations, factorisations
+            out[r + i, p] = out[i, p]
+            out[r + n + i, p] = out[n + i, p]
+    for p in range(3):
+        out[r + 3 * n, p] = node_force[n - 1, p]
+        out[r + 3 * n + 1, p] = node_force[0, p]
+    for j in range(n - 1):
+        lines[2, j] = lines[0, j]
+    f, a = node_force[n - 1], node_force[0]
+    return (status, done, iterations, residual, evaluations, factorisations,
+            math.sqrt(dot3(f[0], f[1], f[2], f[0], f[1], f[2])),
+            math.sqrt(dot3(a[0], a[1], a[2], a[0], a[1], a[2])))
 
 
 def warm(line, workspace) -> None:

@@ -29,7 +29,6 @@ class CompiledStepper:
         self.nodes = len(line.node)
         self._packed: dict = {}
         self._workspace = _kernels.workspace(self.nodes)
-        self._last: tuple[SimulatorState | None, np.ndarray | None] = (None, None)
         self._warm()
 
     def _warm(self) -> None:
@@ -55,21 +54,18 @@ class CompiledStepper:
 
     def packed_state(self, state: SimulatorState) -> np.ndarray:
         """``state`` as the (4 n - 1, 3) array the kernel takes (the one it came in when
-        this stepper made it, else a packed copy)."""
-        last, packed = self._last
-        if state is last:
+        a compiled step made it, :meth:`SimulatorState.packed`, else a packed copy)."""
+        packed = state.packed()
+        if packed is not None:
             return packed
         return kernel_array(np.concatenate((state.positions, state.velocities,
                                             state.accelerations, state.soil)))
 
-    def unpacked(self, time: float, packed: np.ndarray, step: float = 0.0,
+    @staticmethod
+    def unpacked(time: float, packed: np.ndarray, step: float = 0.0,
                  error: float = 1.0) -> SimulatorState:
         """The state at ``time`` of a packed array, with the controller fields given."""
-        n = self.nodes
-        state = SimulatorState(time, packed[:n], packed[n:2 * n], packed[2 * n:3 * n],
-                               packed[3 * n:], step, error)
-        self._last = (state, packed)
-        return state
+        return SimulatorState.on_rows(time, packed, step, error)
 
     def advance(self, scheme: Scheme, state: SimulatorState, times: list[float],
                 motions: np.ndarray, settings: StepSettings, keep: bool = True):
@@ -130,6 +126,10 @@ class CompiledAdvance:
         self.stepper = stepper
         self.nodes = n = stepper.nodes
         self._rows = advance.out_rows(n)
+        r = 4 * n - 1                             # out's rows: the state, then the result's
+        self._state_rows = slice(0, r)
+        self._result_rows = (slice(0, n), slice(r, r + n), slice(r + n, r + 2 * n),
+                             slice(r + 2 * n, r + 3 * n), r + 3 * n, r + 3 * n + 1)
         self._model = model
         self._reach = reach_of(model)
         self._fixed: tuple = (None, None, None, None)
@@ -204,20 +204,29 @@ class CompiledAdvance:
 
     def _adopt(self, sim, state: SimulatorState, time: float, out: np.ndarray,
                lines: np.ndarray, outcome):
-        """The simulator's new state and result after a call that reached ``time``."""
-        _, done, iterations, residual, evaluations, factorisations = outcome
+        """The simulator's new state and result after a call that reached ``time`` (the
+        result's arrays made when first read, :func:`_result_views`)."""
+        (_, done, iterations, residual, evaluations, factorisations, fairlead_tension,
+         anchor_tension) = outcome
         stats = sim.stats
         stats.evaluations += evaluations
         stats.factorisations += factorisations
         stats.took((time - state.time) / done, done)
-        n = self.nodes
-        r = 4 * n - 1
-        new = SimulatorState(time, out[:n], out[n:2 * n], out[2 * n:3 * n], out[3 * n:r],
-                             state.step, state.error)
-        self.stepper._last = (new, out[:r])
-        sim._state = new
+        sim._state = SimulatorState.on_rows(time, out[self._state_rows], state.step,
+                                            state.error)
         sim._result = result = compiled_result(
-            out[r:r + n], out[r + n:r + 2 * n], lines[2], out[r + 3 * n], out[r + 3 * n + 1],
-            (new.positions, lines[0], out[r + 2 * n:r + 3 * n], lines[1], sim._unstretched,
-             sim._mudline), iterations, residual, time)
+            (_result_views, out, lines, self._result_rows, sim._unstretched, sim._mudline),
+            iterations, residual, time, fairlead_tension, anchor_tension)
         return result
+
+
+def _result_views(out: np.ndarray, lines: np.ndarray, rows: tuple, unstretched: np.ndarray,
+                  mudline: float):
+    """The arrays of a result of :meth:`CompiledAdvance._adopt` from the call's ``out``
+    and ``lines`` (:mod:`moorline.kernels.advance`; ``rows`` its slices of the state's
+    positions, the result's positions and velocities and the node forces, and its rows of
+    the two end forces): (positions, velocities, segment tension, fairlead force, anchor
+    force) and the arguments of :func:`moorline.results._derived`."""
+    positions, own_positions, own_velocities, node_force, fairlead, anchor = rows
+    return ((out[own_positions], out[own_velocities], lines[2], out[fairlead], out[anchor]),
+            (out[positions], lines[0], out[node_force], lines[1], unstretched, mudline))
