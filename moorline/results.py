@@ -234,9 +234,9 @@ def compiled_result(views: tuple, iterations: int, residual: float, time: float,
     """The :class:`LineResult` of :func:`line_result` (``owned``) from the compiled
     advance's output arrays (:mod:`moorline.kernels.advance`: its copies are the result's
     own, written by nobody later), given its end tensions [N] (:func:`_magnitude`'s
-    arithmetic). ``views`` = (maker, arguments...): ``maker(arguments...)`` gives the shown arrays in
-    :data:`_SHOWN`'s order and the arguments of :func:`_derived` (positions, tension, node
-    force, fraction, unstretched, mudline), called when the first of them is read."""
+    arithmetic). ``views`` is a maker and its arguments: the maker gives the shown arrays
+    in :data:`_SHOWN`'s order and the arguments of :func:`_derived` (positions, tension,
+    node force, fraction, unstretched, mudline), called when the first of them is read."""
     result = LineResult.__new__(LineResult)
     result.__dict__.update(iterations=iterations, residual=residual, time=time,
                            fairlead_tension=fairlead_tension, anchor_tension=anchor_tension,
