@@ -93,6 +93,12 @@ def unmanaged(func):
 
 
 def inlined(func):
-    """A small kernel inlined into its callers (numba's ``inline="always"``: no call, no
-    reference counting of the arrays it is given, per segment)."""
-    return kernel(func, inline="always")
+    """A small kernel inlined into its callers by LLVM: compiled once per signature (its
+    literal switches each a signature) with ``forceinline`` (LLVM's ``alwaysinline``: no
+    call, the same machine code as its body written in the caller) and, like the kernels it
+    is inlined into, without reference counting (it allocates nothing and returns no
+    array). Not numba's ``inline="always"``, which copies the body's numba IR into every
+    call site and types it again there: its copy grows with the square of the body's size
+    (a deep copy of the body's whole variable scope per block), two fifths of the cold
+    compile (86 -> 50 s)."""
+    return kernel(func, forceinline=True, _nrt=False)
