@@ -171,6 +171,8 @@ class LineSimulator:
         self._state: SimulatorState | None = None
         self._result: LineResult | None = None
         self.stats = SolverStats()
+        if self._compiled is not None:
+            self._compiled.prepare(self)        # here, not in the first step
 
     # ---------------------------------------------------------------- public API
     def initialise(self, fairlead=None, *, time: float = 0.0) -> LineResult:
@@ -180,8 +182,9 @@ class LineSimulator:
         forces = self.forces.static(static.positions, float(time))
         zeros = np.zeros_like(static.positions)
         soil = forces.soil if forces.soil is not None else np.zeros((self.mesh.n_segments, 3))
-        self._state = SimulatorState(float(time), static.positions.copy(), zeros, zeros.copy(),
-                                     soil.copy())
+        # the rows the compiled steps take (no packing in the first step)
+        self._state = SimulatorState.on_rows(float(time), np.concatenate(
+            (static.positions, zeros, zeros, soil)))
         self.stats = SolverStats()
         self._result = replace(static, time=float(time), velocities=zeros.copy())
         return self._result

@@ -138,6 +138,15 @@ class CompiledAdvance:
         line = stepper.line
         advance.warm((line.seg, line.node, line.par, line.cz, line.cvel), stepper._workspace)
 
+    def prepare(self, sim) -> None:
+        """What a simulator's first call would do otherwise (made when it is built): its
+        ``fixed`` (:meth:`_fixed_of`), and the workspace's memory written once, so that
+        the first step does not fault its pages in (tens of microseconds on a short
+        line; nothing in the workspace carries over from one step to the next)."""
+        self._fixed_of(sim)
+        for array in self.stepper._workspace:
+            array.fill(0)
+
     def _fixed_of(self, sim) -> np.ndarray:
         """``fixed`` (:func:`moorline.kernels.advance.pack_fixed`) for the simulator's
         scheme and settings (made again when one of them is rebound)."""
