@@ -369,8 +369,7 @@ def test_each_kernel_is_compiled_once(case):
     sim.advance(0.35, list(case("D").fairlead), [0.1, 0.0, 0.0])
     sim.advance(0.45, case("D").fairlead + 0.1)
     for kernel in (loads.static_loads, loads.dynamic_loads, statics.solve_static,
-                   step.newton_step, step.advance_steps, advance.along_path,
-                   advance.to_point):
+                   step.advance_steps, advance.along_path, advance.to_point):
         assert len(kernel.signatures) == 1, kernel
 
 

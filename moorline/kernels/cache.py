@@ -51,7 +51,7 @@ def warm() -> float:
     from .kinematics import body_point_motion
     from .loads import dynamic_loads, static_loads
     from .statics import solve_static
-    from .step import newton_step, workspace
+    from .step import advance_steps, workspace
     t0 = time.perf_counter()
     place_shipped()
     seg, node, par, cz, cvel = _toy_line()
@@ -67,11 +67,11 @@ def warm() -> float:
                   n33(), s33(), s33(), n33(), s3())
     solve_static(y.copy(), 1e-6, 0, 1.0, seg, node, par, cz, cvel, np.zeros(3),
                  np.zeros((4, 3)), np.zeros(3), s3())
-    newton_step(y, v, v, s3(), 0.1, np.zeros((3, 3)), np.array([0.0, 0.0, 0.25, 0.5]),
-                np.array([1e-6, 0.0, 1.0, -1.0]), seg, node, par, cz, cvel, y.copy(), v.copy(),
-                v.copy(), s3(), v.copy(), np.zeros(3), np.zeros(3))
     state = np.zeros((15, 3))
     state[:4] = y
+    advance_steps(state, np.zeros(1), np.zeros((1, 3, 3)), np.zeros(4), np.zeros(4), seg,
+                  node, par, cz, cvel, state.copy(), np.zeros((4, 3)), np.zeros(3),
+                  np.zeros(3), *workspace(4))           # no steps: returns at once
     control = np.array([1e-2, 1.0, 1e-4, 0.9, 4.0, 0.2, 0.1, 0.1, 1e-3, 1.0 / 12.0, 1.0,
                         -1.0 / 3.0])
     path = paths.hermite_template()            # the fairlead held at (3, 0, 0) for 1 ms

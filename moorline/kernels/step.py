@@ -19,7 +19,7 @@ from .loads import (N_COEF, add_spring_upper, dot3, dynamic_force_into, dynamic_
                     node_blocks, segment_blocks, zero2, zero3)
 from .lu import _back, factor_block, factor_solve, solve
 
-# status codes of newton_step
+# status codes of a step (step_into) and of advance_steps
 CONVERGED, NOT_CONVERGED = 0, 1
 # entries of ``scheme``: alpha_m, alpha_f, beta, gamma; of ``settings``:
 TOL, MAX_IT, MAX_STEP, DAMPED_AFTER = range(4)
@@ -93,46 +93,6 @@ def workspace(n):
             np.empty((2, n_seg), dtype=np.bool_), np.empty((5, 3, 3)), np.empty((5, 3)))
 
 
-@kernel
-def newton_step(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
-                seg, node, par, cz, cvel,
-                y1, v1, a1, soil1, node_force, tension, fraction):
-    """Solve one step of length ``dt`` [s] from (y0, v0, a0, soil0); ``fairlead`` (3, 3):
-    the fairlead's position, velocity and acceleration at the step's end.
-
-    On success writes the end state into y1, v1, a1, soil1 and the result arrays
-    (node_force = F - M a at the end, tension, embedded fraction).
-
-    Returns (status, iterations, largest residual, evaluations, factorisations).
-    (:func:`advance_steps` for one step, in a workspace allocated here.)
-    """
-    n = y0.shape[0]
-    state0 = np.empty((4 * n - 1, 3))
-    _pack(y0, v0, a0, soil0, state0)
-    state1 = np.empty((4 * n - 1, 3))
-    times = np.empty(2)
-    times[0], times[1] = 0.0, dt
-    motions = np.empty((1, 3, 3))
-    for p in range(3):
-        for q in range(3):
-            motions[0, p, q] = fairlead[p, q]
-    w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags, s33, s3 = workspace(n)
-    status, _, iterations, residual, evaluations, factorisations = advance_steps(
-        state0, times, motions, scheme, settings, seg, node, par, cz, cvel, state1,
-        node_force, tension, fraction, w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags,
-        s33, s3)
-    if status == CONVERGED:
-        for i in range(n):
-            for p in range(3):
-                y1[i, p] = state1[i, p]
-                v1[i, p] = state1[n + i, p]
-                a1[i, p] = state1[2 * n + i, p]
-        for j in range(n - 1):
-            for p in range(3):
-                soil1[j, p] = state1[3 * n + j, p]
-    return status, iterations, residual, evaluations, factorisations
-
-
 @inlined
 def _pack(y, v, a, soil, state):
     """Copy a state into the packed (4 n - 1, 3) array of :func:`advance_steps`."""
@@ -197,8 +157,15 @@ def step_into(y0, v0, a0, soil0, dt, fairlead, scheme, settings,
               seg, node, par, cz, cvel,
               y1, v1, a1, soil1, node_force, tension, fraction,
               w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags, s33, s3):
-    """:func:`newton_step` in the workspace of :func:`workspace` (a step allocates
-    nothing)."""
+    """Solve one step of length ``dt`` [s] from (y0, v0, a0, soil0); ``fairlead`` (3, 3):
+    the fairlead's position, velocity and acceleration at the step's end; in the workspace
+    of :func:`workspace` (a step allocates nothing).
+
+    On success writes the end state into y1, v1, a1, soil1 and the result arrays
+    (node_force = F - M a at the end, tension, embedded fraction).
+
+    Returns (status, iterations, largest residual, evaluations, factorisations).
+    """
     n = y0.shape[0]
     n_seg = n - 1
     m = n - 2
@@ -489,8 +456,12 @@ def _assemble_solve(tau, coef, bed, blocks, mass, wf, cv, cm, j_d, j_u, lu, piv,
     """The body of :func:`_newton_solve` for the switches given."""
     n_seg = tau.shape[0]
     m = n_seg - 1
-    segment_blocks(0, tau, coef, blocks, wf, cv, j_u, j_u, damped, has_soil, True)
-    node_blocks(0, n_seg, bed, blocks, mass, wf, cv, cm, j_d, j_d, damped, has_soil, True)
+    # the first index typed int64, not the literal 0, for which numba would compile each
+    # block kernel again (eight compiles more, 2 s of a cold compile)
+    first = np.int64(0)
+    segment_blocks(first, tau, coef, blocks, wf, cv, j_u, j_u, damped, has_soil, True)
+    node_blocks(first, n_seg, bed, blocks, mass, wf, cv, cm, j_d, j_d, damped, has_soil,
+                True)
     w00 = w01 = w02 = w10 = w11 = w12 = w20 = w21 = w22 = 0.0
     x0 = x1 = x2 = 0.0
     for k in range(m):
