@@ -115,3 +115,32 @@ def test_a_run_reading_its_states_replays_as_one_reading_none(case):
         return np.array(forces).tobytes(), sim.state.positions.tobytes(), sim.stats
     assert run(True) == run(False)
     assert math.isfinite(np.frombuffer(run(False)[0]).sum())
+
+
+def test_a_systems_line_results_are_lazy_with_the_kernels_tensions():
+    """A mooring system's compiled call gives each line such a result too: its tensions
+    the kernel's, :func:`results._magnitude` of its end forces bit for bit; its arrays
+    copies (a line's result shares no memory with the line's state)."""
+    from moorline.system import load_system
+    from moorline.system.simulator import SystemSimulator
+    amplitude, omega = np.array([4.0, 2.0, 1.0, 0.02, 0.03, 0.05]), 2 * np.pi / 12
+
+    def pose_path(t):
+        return (amplitude * np.sin(omega * t), amplitude * omega * np.cos(omega * t),
+                -amplitude * omega ** 2 * np.sin(omega * t))
+    system = SystemSimulator(load_system("oc4-semi"))
+    system.initialise()
+    given = compiled = 0
+    for k in range(1, 21):
+        retried = sum(line.stats.retried_steps for line in system.lines)
+        system.advance_path(0.15 * k, pose_path)
+        # a call with a step retried is made line by line in Python (eager results)
+        compiled += sum(line.stats.retried_steps for line in system.lines) == retried
+        for line in system.lines:
+            res = line.result
+            given += "fairlead_tension" in res.__dict__ and "positions" not in res.__dict__
+            assert res.fairlead_tension == results._magnitude(res.fairlead_force)
+            assert res.anchor_tension == results._magnitude(res.anchor_force)
+            assert not np.shares_memory(res.positions, line.state.positions)
+            assert not np.shares_memory(res.velocities, line.state.velocities)
+    assert compiled >= 15 and given == compiled * len(system.lines)

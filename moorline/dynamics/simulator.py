@@ -306,6 +306,11 @@ class LineSimulator:
                                        residual, owned=owned)
         return self._result
 
+    def _install(self, state: SimulatorState, result: LineResult) -> None:
+        """Make ``state`` and its ``result`` the simulator's (the end of a system's
+        compiled call, which made both: :mod:`moorline.system.compiled`)."""
+        self._state, self._result = state, result
+
     def _require_started(self) -> None:
         if self._state is None:
             raise RuntimeError("call initialise() first")

@@ -29,7 +29,7 @@ import math
 import numpy as np
 
 from .jit import unmanaged
-from .loads import dot3
+from .loads import norm3
 from .paths import (HERMITE, KIND, N_PATH, P1, THREE, TWO, V1, fairlead_motion,
                     fill_hermite, hermite_template, within_reach)
 from .step import CONVERGED, advance_steps
@@ -195,10 +195,8 @@ def _steps(state0, times, motions, fixed, out, lines, w33n, w33s, w3n, w3s, w1s,
         out[r + 3 * n + 1, p] = node_force[0, p]
     for j in range(n - 1):
         lines[2, j] = lines[0, j]
-    f, a = node_force[n - 1], node_force[0]
     return (status, done, iterations, residual, evaluations, factorisations,
-            math.sqrt(dot3(f[0], f[1], f[2], f[0], f[1], f[2])),
-            math.sqrt(dot3(a[0], a[1], a[2], a[0], a[1], a[2])))
+            norm3(node_force[n - 1]), norm3(node_force[0]))
 
 
 def warm(line, workspace) -> None:

@@ -31,6 +31,13 @@ def dot3(a0, a1, a2, b0, b1, b2):
 
 
 @unmanaged
+def norm3(v):
+    """The length of the 3-vector ``v``, ``sqrt(dot3(v, v))``: a line end's tension as
+    :func:`moorline.results._magnitude` computes it, bit for bit."""
+    return math.sqrt(dot3(v[0], v[1], v[2], v[0], v[1], v[2]))
+
+
+@unmanaged
 def geometry(y, delta, length, tau):
     """Chords ``delta``, lengths and unit tangents of every segment (SegmentGeometry)."""
     for j in range(len(length)):

@@ -29,6 +29,7 @@ import numpy as np
 from .cache import SHIPPED
 from .jit import kernel
 from .kinematics import body_point_motion
+from .loads import norm3
 from .paths import TWO, fill_hermite, hermite, hermite_template, within_reach
 from .step import CONVERGED, advance_steps, workspace
 
@@ -37,8 +38,11 @@ from .step import CONVERGED, advance_steps, workspace
 DONE, OUT_OF_REACH, NOT_CONVERGED = 0, 1, 2
 #: ``reach`` (per line): the rows of :func:`moorline.kernels.paths.reach_of`.
 #: Columns of ``work`` (per line): steps done, iterations and residual of the last step,
-#: evaluations and factorisations of all its steps.
-DONE_STEPS, ITERATIONS, RESIDUAL, EVALUATIONS, FACTORISATIONS = range(5)
+#: evaluations and factorisations of all its steps, and on success the fairlead and anchor
+#: tensions [N] (:func:`moorline.kernels.loads.norm3` of the end forces).
+(DONE_STEPS, ITERATIONS, RESIDUAL, EVALUATIONS, FACTORISATIONS, FAIRLEAD_TENSION,
+ ANCHOR_TENSION) = range(7)
+N_WORK = 7
 
 
 @kernel
@@ -147,6 +151,8 @@ def _advance_lines(state0, times, motions, origin, nodes, currents, seg, node, p
         work[i, FACTORISATIONS] = factorisations
         if status != CONVERGED:
             return NOT_CONVERGED
+        work[i, FAIRLEAD_TENSION] = norm3(node_force[b - 1])
+        work[i, ANCHOR_TENSION] = norm3(node_force[a])
         for p in range(3):           # numpy's order: the first line's, then each added
             force[p] = node_force[b - 1, p] if i == 0 else force[p] + node_force[b - 1, p]
         # the moment about the reference point, sum_i a_i x f_i, in the order of
@@ -177,7 +183,7 @@ def warm() -> None:
              np.ones((n, 3)), par, np.zeros(1), np.zeros((1, 3)), np.zeros((1, 4)),
              np.zeros((1, 4)), np.zeros((1, 5)), hermite_template())
     outputs = (np.empty((4 * n - 1, 3)), np.empty((n, 3)), np.empty((2, n - 1)),
-               np.empty((1, 5)), np.empty(3), np.empty(3))
+               np.empty((1, N_WORK)), np.empty(3), np.empty(3))
     advance_along_poses(state, times, np.full((1, 3, 6), np.nan), *lines, *outputs)
     advance_to_pose(state, times, nan, nan.copy(), True, *lines, *outputs)
 

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..dynamics.simulator import LineSimulator
 from ..dynamics.state import SimulatorState
+from ..results import compiled_result
 
 #: The line simulators' own step: a line simulator that steps otherwise (a subclass or a
 #: test replacing it) takes the step-by-step path (as its own compiled advance does).
@@ -39,15 +40,16 @@ class CompiledLines:
         self.sims = tuple(sims)
         counts = [sim.mesh.n_nodes for sim in self.sims]
         self.nodes = np.concatenate(([0], np.cumsum(counts))).astype(np.int64)
-        # each line's rows: of its state's positions, velocities, accelerations and soil
-        # forces, of its nodes and of its segments
+        # each line's rows: of its state (positions, velocities, accelerations and soil
+        # forces), of its nodes and of its segments
         self._views = []
         for i, (sim, a, b) in enumerate(zip(self.sims, self.nodes[:-1].tolist(),
                                             self.nodes[1:].tolist())):
             r, m = 4 * a - i, b - a
-            self._views.append((sim, (slice(r, r + m), slice(r + m, r + 2 * m),
-                                      slice(r + 2 * m, r + 3 * m), slice(r + 3 * m, r + 4 * m - 1)),
-                                slice(a, b), slice(a - i, b - i - 1)))
+            self._views.append((sim, (slice(r, r + 4 * m - 1), slice(r, r + m),
+                                      slice(r + m, r + 2 * m), slice(a, b),
+                                      slice(a - i, b - i - 1), sim._unstretched,
+                                      sim._mudline)))
         lines = [sim.forces.line for sim in self.sims]
         self.seg = kernel_array(np.concatenate([line.seg for line in lines]))
         self.node = kernel_array(np.concatenate([line.node for line in lines]))
@@ -68,7 +70,7 @@ class CompiledLines:
         self.n_rows = 4 * int(self.nodes[-1]) - len(self.sims)
         self.n_segments = int(self.nodes[-1]) - len(self.sims)
         self._shapes = ((self.n_rows, 3), (int(self.nodes[-1]), 3), (2, self.n_segments))
-        self._work = np.empty((len(self.sims), 5))
+        self._work = np.empty((len(self.sims), kernels.N_WORK))
         self._made: tuple = ()                  # the states of the last call and their array
         self._packed: np.ndarray | None = None
 
@@ -152,29 +154,41 @@ class CompiledLines:
         return out if status == self._kernels.DONE else None
 
     def _commit(self, out, time, span, n):
-        """Hand each line its state, result and work (as
-        ``LineSimulator._compiled_steps`` and ``_follow`` do, through its ``_adopt``); the
-        vessel force."""
+        """Hand each line its state, result and work (as its own compiled advance does,
+        :meth:`moorline.kernels.dynamics.CompiledAdvance._adopt`: the state on its rows
+        of the packed array, the result's arrays made when first read, its end tensions
+        the kernel's); the vessel force."""
         if out is None:
             return None
         packed, node_force, lines, work, force, moment = out
-        tension, fraction = lines
         dt = span / n
         made = []
-        for (sim, rows, nodes, segs), (_, iterations, residual, evaluations,
-                                       factorisations) in zip(self._views, work.tolist()):
+        for (sim, rows), (_, iterations, residual, evaluations, factorisations, fairlead,
+                          anchor) in zip(self._views, work.tolist()):
             old = sim._state
-            state = SimulatorState(time, packed[rows[0]], packed[rows[1]], packed[rows[2]],
-                                   packed[rows[3]], old.step, old.error)
+            state = SimulatorState.on_rows(time, packed[rows[0]], old.step, old.error)
             stats = sim.stats
             stats.evaluations += int(evaluations)
             stats.factorisations += int(factorisations)
             stats.took(dt, n)
-            sim._adopt(state, tension[segs], node_force[nodes], fraction[segs],
-                       int(iterations), residual, owned=True)
+            sim._install(state, compiled_result((_line_views, packed, node_force, lines,
+                                                 rows), int(iterations), residual, time,
+                                                fairlead, anchor))
             made.append(state)
         self._made, self._packed = tuple(made), packed
         return force, moment
+
+
+def _line_views(packed: np.ndarray, node_force: np.ndarray, lines: np.ndarray, rows: tuple):
+    """The arrays of a line's result of :meth:`CompiledLines._commit` from the call's
+    outputs, as :func:`moorline.results.line_result` (``owned``) makes them: copies of
+    the shown ones (positions, velocities, segment tension, fairlead and anchor force; the
+    call's arrays are written by nobody later), and the arguments of
+    :func:`moorline.results._derived` on the call's own rows."""
+    _, positions, velocities, nodes, segments, unstretched, mudline = rows
+    y, tension, force = packed[positions], lines[0, segments], node_force[nodes]
+    return ((y.copy(), packed[velocities].copy(), tension.copy(), force[-1].copy(),
+             force[0].copy()), (y, tension, force, lines[1, segments], unstretched, mudline))
 
 
 def compiled_lines(sims, points, order: str) -> CompiledLines | None:
