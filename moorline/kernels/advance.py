@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from .jit import unmanaged
+from .jit import spliced, unmanaged
 from .loads import norm3
 from .paths import (HERMITE, KIND, N_PATH, P1, THREE, TWO, V1, fairlead_motion,
                     fill_hermite, hermite_template, within_reach)
@@ -169,7 +169,7 @@ def to_point(state0, start, time, dt_max, x, y, z, vx, vy, vz, linear, fixed, ou
                   w3n, w3s, w1s, dstrength, piv, flags, s33, s3, x, y, z)
 
 
-@unmanaged
+@spliced
 def _steps(state0, times, motions, fixed, out, lines, w33n, w33s, w3n, w3s, w1s,
            dstrength, piv, flags, s33, s3, x, y, z):
     """The reach check of the end point (x, y, z) [m], the steps, and on success the

@@ -102,3 +102,13 @@ def inlined(func):
     (a deep copy of the body's whole variable scope per block), two fifths of the cold
     compile (86 -> 50 s)."""
     return kernel(func, forceinline=True, _nrt=False)
+
+
+def spliced(func):
+    """A thin layer between compiled entries and the steps, spliced into each caller as
+    numba IR (numba's ``inline="always"``), so that it makes no library of its own: numba
+    links into a kernel's library all the code it calls, then optimises it and generates
+    its machine code again there (the whole step: 1.5 s of a cold compile per library).
+    Its body is small, so its IR copy costs little (unlike a large one's, see
+    :func:`inlined`)."""
+    return kernel(func, inline="always")
