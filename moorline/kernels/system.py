@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from .cache import SHIPPED
-from .jit import kernel
+from .jit import kernel, spliced
 from .kinematics import body_point_motion
 from .loads import norm3
 from .paths import TWO, fill_hermite, hermite, hermite_template, within_reach
@@ -111,7 +111,7 @@ def advance_to_pose(state0, times, pose, rate, linear, points, axes, nodes, curr
                           lines, work, force, moment)
 
 
-@kernel
+@spliced
 def _advance_lines(state0, times, motions, origin, nodes, currents, seg, node, par, cz,
                    cvel, scheme, settings, reach, two, state1, node_force, lines, work, force,
                    moment):
