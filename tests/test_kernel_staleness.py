@@ -35,6 +35,19 @@ def test_the_digest_follows_the_sources_compiled_in(package_copy, edited, change
     assert (jit.sources_digest(package_copy / "kernels") != before) is changes
 
 
+@pytest.mark.parametrize("decorator", ["kernel", "unmanaged", "inlined"])
+def test_a_module_compiled_by_any_decorator_brings_its_imports_in(package_copy, decorator):
+    """A kernel module whose functions are all ``@unmanaged`` (or ``@inlined``, or
+    ``@kernel``) compiles the constants it imports from the package in as well."""
+    (package_copy / "kernels" / "extra.py").write_text(
+        f"from ..cli import main\nfrom .jit import {decorator}\n\n\n@{decorator}\n"
+        "def f(x):\n    return x\n", encoding="utf-8")
+    before = jit.sources_digest(package_copy / "kernels")
+    with open(package_copy / "cli.py", "a", encoding="utf-8") as fh:
+        fh.write("\n# edited\n")
+    assert jit.sources_digest(package_copy / "kernels") != before
+
+
 def test_a_folder_of_other_sources_is_cleared_once(tmp_path):
     folder = tmp_path / "__pycache__"
     folder.mkdir()

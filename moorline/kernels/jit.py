@@ -26,6 +26,8 @@ _checked: set[Path] = set()
 #: The file in each cache folder that names the sources its cache files were compiled from.
 DIGEST_FILE = "moorline-kernels.sha256"
 _IMPORT = re.compile(r"^\s*from \.\.([\w.]+) import", re.MULTILINE)
+#: What marks a module with compiled functions (one decorator of this module).
+_COMPILED = ("@kernel", "@unmanaged", "@inlined")
 
 
 def sources_digest(kernels: Path = Path(__file__).resolve().parent) -> str:
@@ -35,7 +37,7 @@ def sources_digest(kernels: Path = Path(__file__).resolve().parent) -> str:
     package = kernels.parent
     texts = [f.read_text(encoding="utf-8") for f in files]
     imported = {package.joinpath(*name.split(".")) for text in texts
-                if "@kernel" in text or "@inlined" in text for name in _IMPORT.findall(text)}
+                if any(mark in text for mark in _COMPILED) for name in _IMPORT.findall(text)}
     for module in sorted(imported):
         files.append(module / "__init__.py" if module.is_dir() else module.with_suffix(".py"))
     digest = hashlib.sha256()
