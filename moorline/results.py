@@ -55,16 +55,17 @@ class LineResult:
     def _derive(self, name: str):
         """A field still pending (read through :class:`_Pending`). A result of the
         compiled advance (:func:`compiled_result`) makes the views of its arrays when one
-        of them is first read (a time loop reading only the tensions makes none). The
+        of them is first read (a time loop reading only the tensions makes none), with
+        the touchdown point and the segment lengths where its call computed them. Else the
         touchdown point is computed alone when it is asked for first (an FMU serves it
         after every step, never the embedded lengths); the embedded lengths use the
         segment lengths computed with it. The numpy reference gives all four at once."""
         own = self.__dict__
         views = own.pop("_views", None)
         if views is not None:
-            shown, own["_pending"] = views[0](*views[1:])
-            own.update(zip(_SHOWN, shown))
-            if name in _SHOWN:
+            given, own["_pending"] = views[0](*views[1:])
+            own.update(given)
+            if name in given:
                 return own[name]
         pending = own.get("_pending")
         if pending is None:
@@ -230,17 +231,22 @@ def line_result(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarr
 
 
 def compiled_result(views: tuple, iterations: int, residual: float, time: float,
-                    fairlead_tension: float, anchor_tension: float) -> LineResult:
+                    fairlead_tension: float, anchor_tension: float,
+                    tdp_tension: float | None = None) -> LineResult:
     """The :class:`LineResult` of :func:`line_result` (``owned``) from the compiled
     advance's output arrays (:mod:`moorline.kernels.advance`: its copies are the result's
-    own, written by nobody later), given its end tensions [N] (:func:`_magnitude`'s
-    arithmetic). ``views`` is a maker and its arguments: the maker gives the shown arrays
-    in :data:`_SHOWN`'s order and the arguments of :func:`_derived` (positions, tension,
-    node force, fraction, unstretched, mudline), called when the first of them is read."""
+    own, written by nobody later), given its end tensions [N] and, where the call
+    computed its touchdown point, the tension there (:func:`_magnitude`'s arithmetic). ``views`` is a maker and its arguments, called when the first array is
+    read: the maker gives a dict of the fields it makes (at least :data:`_SHOWN`; the
+    touchdown point's too, with the segment lengths as ``_length``, where the call
+    computed them) and the arguments of :func:`_derived` (positions, tension, node force,
+    fraction, unstretched, mudline)."""
     result = LineResult.__new__(LineResult)
-    result.__dict__.update(iterations=iterations, residual=residual, time=time,
-                           fairlead_tension=fairlead_tension, anchor_tension=anchor_tension,
-                           _views=views)
+    own = result.__dict__
+    own.update(iterations=iterations, residual=residual, time=time,
+               fairlead_tension=fairlead_tension, anchor_tension=anchor_tension, _views=views)
+    if tdp_tension is not None:
+        own["tdp_tension"] = tdp_tension
     return result
 
 
@@ -249,7 +255,7 @@ def compiled_result(views: tuple, iterations: int, residual: float, time: float,
 _TOUCHDOWN = ("tdp_position", "tdp_force")
 _EMBEDDED = ("embedded_length", "embedded_unstretched_length")
 _DERIVED = _TOUCHDOWN + _EMBEDDED
-#: The arrays of a result of :func:`compiled_result` made when one of them is first read.
+#: The arrays a result of :func:`compiled_result` makes when one of them is first read.
 _SHOWN = ("positions", "velocities", "segment_tension", "fairlead_force", "anchor_force")
 for _name in _DERIVED + _SHOWN:
     setattr(LineResult, _name, _Pending(_name))

@@ -33,18 +33,18 @@ def runs(case):
 
 
 def test_kernel_tensions_are_the_magnitude_of_the_end_forces_bit_for_bit(case):
-    """The end tensions of the compiled advance are :func:`results._magnitude` of its end
-    forces, the same operations: equal bits, on every step it made of two runs (the
+    """The end and touchdown tensions of the compiled advance are
+    :func:`results._magnitude` of its forces, the same operations: equal bits, on every step it made of two runs (the
     catenary's retried steps end in Python, which computes them when read); and within two
     ulps of numpy's norm (whose BLAS sum may fuse multiply-adds)."""
     made = 0
     for _, res in runs(case):
-        made += "fairlead_tension" in res.__dict__
-        tensions = res.fairlead_tension, res.anchor_tension
-        assert type(tensions[0]) is float and type(tensions[1]) is float
-        assert tensions == (results._magnitude(res.fairlead_force),
-                            results._magnitude(res.anchor_force))
-        for tension, force in zip(tensions, (res.fairlead_force, res.anchor_force)):
+        made += "fairlead_tension" in res.__dict__ and "tdp_tension" in res.__dict__
+        forces = res.fairlead_force, res.anchor_force, res.tdp_force
+        tensions = res.fairlead_tension, res.anchor_tension, res.tdp_tension
+        assert all(type(tension) is float for tension in tensions)
+        assert tensions == tuple(results._magnitude(force) for force in forces)
+        for tension, force in zip(tensions, forces):
             assert tension == pytest.approx(np.linalg.norm(force), rel=4.5e-16, abs=0.0)
     assert made >= 130                   # of 140 calls, all but the few retried
 

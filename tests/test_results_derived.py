@@ -63,17 +63,25 @@ def test_warmed_kernels_compute_the_derived_fields(monkeypatch):
 
 def captured_states(model, steps, monkeypatch):
     """The arguments of ``_derived`` (a result's pending solution) of every result of a
-    6 m / 10 s surge."""
+    6 m / 10 s surge: the static equilibrium's and each step's (the compiled advance's
+    results, read whole: their touchdown point and embedded lengths as given)."""
     seen = []
-    real = results._touchdown
+    real = results._touchdown               # the statics' result derives its fields there
     monkeypatch.setattr(results, "_touchdown", lambda *a: seen.append(a) or real(*a))
     sim = LineSimulator(model, backend="numba")
     x0 = sim.initialise().positions[-1].copy()
+    monkeypatch.undo()
+    assert len(seen) == 1
     for k in range(1, steps + 1):
         t = 0.1 * k
         res = sim.advance(t, x0 + [6.0 * math.sin(2 * math.pi * t / 10.0), 0.0, 0.0])
-        res.tdp_position
-    monkeypatch.undo()
+        assert "_views" in res.__dict__
+        res.positions                             # makes its arrays
+        seen.append(res.__dict__["_pending"])
+        given = [res.tdp_position, res.tdp_force, res.embedded_length,
+                 res.embedded_unstretched_length]
+        for a, b in zip(given, derived_by_numpy(*seen[-1])):
+            assert type(a) is type(b) and np.asarray(a).tobytes() == np.asarray(b).tobytes()
     return seen
 
 
@@ -100,6 +108,9 @@ def test_the_touchdown_point_read_first_is_computed_without_the_embedded_lengths
 
 @pytest.mark.parametrize("name", ["A", "D"])
 def test_run_results_equal_the_numpy_expressions_bit_for_bit(case, name, monkeypatch):
+    """The derived fields of a run's results, as the compiled advance gives them (its
+    touchdown point, and the embedded lengths from its segment lengths: the loads' at the
+    end positions) and as both ways of computing them from the solution give them."""
     states = captured_states(case(name), 30, monkeypatch)
     assert len(states) == 31          # the static equilibrium and 30 steps
     for args in states:

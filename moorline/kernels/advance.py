@@ -10,9 +10,10 @@ Its arrays: ``state0`` the packed state (as ``advance_steps``), ``fixed`` the li
 scheme, settings and reach in one float array (:func:`pack_fixed`), ``out``
 (:func:`out_rows` of n nodes, 3): the state at the end (4 n - 1 rows, as ``advance_steps``
 packs one), then the result's copies of the positions and velocities (n rows each), the
-node forces F - M a (n rows), the fairlead force and the anchor force (one row each);
-``lines`` (3, n - 1): the segment tension, embedded fraction and the result's copy of the
-tension; ``scratch`` (:func:`scratch_for`) for the step ends and motions; the stepper's
+node forces F - M a (n rows), the fairlead force, the anchor force, the touchdown point
+and the line's force there (one row each, :func:`moorline.kernels.derived.tdp_into`);
+``lines`` (4, n - 1): the segment tension, embedded fraction, the result's copy of the
+tension and the segment lengths at the end; ``scratch`` (:func:`scratch_for`) for the step ends and motions; the stepper's
 workspace (:func:`moorline.kernels.step.workspace`). The entries allocate nothing, so
 they are compiled without numba's reference counting (:func:`moorline.kernels.jit.unmanaged`:
 their call from Python costs half as much per array).
@@ -28,7 +29,9 @@ import math
 
 import numpy as np
 
+from .derived import tdp_into
 from .jit import spliced, unmanaged
+from .layout import MUDLINE
 from .loads import norm3
 from .paths import (HERMITE, KIND, N_PATH, P1, THREE, TWO, V1, fairlead_motion,
                     fill_hermite, hermite_template, within_reach)
@@ -61,7 +64,11 @@ def pack_fixed(line, scheme: np.ndarray, settings: np.ndarray, reach) -> np.ndar
 
 def out_rows(n: int) -> int:
     """Rows of ``out`` for a line of ``n`` nodes."""
-    return 7 * n + 1
+    return 7 * n + 3
+
+
+#: Rows of ``lines``.
+LINE_ROWS = 4
 
 
 @unmanaged
@@ -122,15 +129,15 @@ def along_path(state0, start, time, dt_max, path, fixed, out, lines, scratch,
                w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags, s33, s3):
     """The equal steps from ``start`` to ``time`` [s], no longer than ``dt_max``, the
     fairlead on the packed ``path``; (status, steps done, iterations and residual of the
-    last step tried, evaluations, factorisations, and on success the fairlead and anchor
-    tensions [N], the magnitudes of the end forces as :func:`moorline.results._magnitude`
-    computes them)."""
+    last step tried, evaluations, factorisations, and on success the fairlead, anchor and
+    touchdown point tensions [N], the magnitudes of their forces as
+    :func:`moorline.results._magnitude` computes them)."""
     if not (time > start and time - start < math.inf):
-        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0
+        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0, 0.0
     _, times, motions = _scratch(scratch)
     steps = _times(start, time, dt_max, times)
     if steps < 0:
-        return MORE_STEPS, -steps, 0, 0.0, 0, 0, 0.0, 0.0
+        return MORE_STEPS, -steps, 0, 0.0, 0, 0, 0.0, 0.0, 0.0
     for k in range(steps):
         fairlead_motion(path, times[k + 1], motions[k])
     end = motions[steps - 1, 0]
@@ -147,14 +154,14 @@ def to_point(state0, start, time, dt_max, x, y, z, vx, vy, vz, linear, fixed, ou
     :class:`~moorline.dynamics.paths.FairleadPath`, or, when ``linear``, along the chord
     (:meth:`FairleadPath.linear`)."""
     if not (time > start and time - start < math.inf):
-        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0
+        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0, 0.0
     n = (state0.shape[0] + 1) // 4
     if not linear and not (math.isfinite(vx) and math.isfinite(vy) and math.isfinite(vz)):
-        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0
+        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0, 0.0
     path, times, motions = _scratch(scratch)
     steps = _times(start, time, dt_max, times)
     if steps < 0:
-        return MORE_STEPS, -steps, 0, 0.0, 0, 0, 0.0, 0.0
+        return MORE_STEPS, -steps, 0, 0.0, 0, 0, 0.0, 0.0, 0.0
     path[KIND] = HERMITE
     path[TWO], path[THREE] = fixed[EXPONENTS], fixed[EXPONENTS + 1]
     path[P1], path[P1 + 1], path[P1 + 2] = x, y, z
@@ -173,11 +180,12 @@ def to_point(state0, start, time, dt_max, x, y, z, vx, vy, vz, linear, fixed, ou
 def _steps(state0, times, motions, fixed, out, lines, w33n, w33s, w3n, w3s, w1s,
            dstrength, piv, flags, s33, s3, x, y, z):
     """The reach check of the end point (x, y, z) [m], the steps, and on success the
-    result's copies and end tensions."""
+    result's copies, end tensions and touchdown point (the segment lengths at the end
+    positions are the last evaluation's: :func:`moorline.kernels.step.step_into`)."""
     n = (state0.shape[0] + 1) // 4
     scheme, settings, reach, seg, node, par, cz, cvel = _unpack(fixed)
     if not within_reach(reach, fixed[EXPONENTS], x, y, z):
-        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0
+        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0, 0.0
     r = 4 * n - 1
     node_force = out[r + 2 * n:r + 3 * n]
     status, done, iterations, residual, evaluations, factorisations = advance_steps(
@@ -185,7 +193,8 @@ def _steps(state0, times, motions, fixed, out, lines, w33n, w33s, w3n, w3s, w1s,
         node_force, lines[0], lines[1], w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags,
         s33, s3)
     if status != CONVERGED:
-        return status, done, iterations, residual, evaluations, factorisations, 0.0, 0.0
+        return (status, done, iterations, residual, evaluations, factorisations, 0.0, 0.0,
+                0.0)
     for i in range(n):
         for p in range(3):
             out[r + i, p] = out[i, p]
@@ -193,10 +202,14 @@ def _steps(state0, times, motions, fixed, out, lines, w33n, w33s, w3n, w3s, w1s,
     for p in range(3):
         out[r + 3 * n, p] = node_force[n - 1, p]
         out[r + 3 * n + 1, p] = node_force[0, p]
+    length = w1s[0]                 # the loads' segment lengths at the end positions
     for j in range(n - 1):
         lines[2, j] = lines[0, j]
+        lines[3, j] = length[j]
+    tdp_into(out[:n], lines[0], node_force, lines[3], par[MUDLINE], out[r + 3 * n + 2],
+             out[r + 3 * n + 3])
     return (status, done, iterations, residual, evaluations, factorisations,
-            norm3(node_force[n - 1]), norm3(node_force[0]))
+            norm3(node_force[n - 1]), norm3(node_force[0]), norm3(out[r + 3 * n + 3]))
 
 
 def warm(line, workspace) -> None:
@@ -205,7 +218,8 @@ def warm(line, workspace) -> None:
     after its start (they return at once)."""
     n = len(line[1])
     fixed = pack_fixed(line, np.zeros(4), np.zeros(4), [0.0] * N_REACH)
-    state, out, lines = np.zeros((4 * n - 1, 3)), np.empty((out_rows(n), 3)), np.empty((3, n - 1))
+    state, out = np.zeros((4 * n - 1, 3)), np.empty((out_rows(n), 3))
+    lines = np.empty((LINE_ROWS, n - 1))
     scratch = scratch_for(1)
     along_path(state, 0.0, 0.0, 0.1, hermite_template(), fixed, out, lines, scratch,
                *workspace)

@@ -4,8 +4,9 @@
 to it bit for bit by tests/test_results_derived.py). The embedded lengths stay numpy's
 dot products (BLAS sums in its own order), in :func:`moorline.results._derived`.
 
-Imported by :func:`moorline.kernels.cache.warm` only: a result uses this kernel once it is
-compiled (or loaded) there, never compiling it in a step.
+A result uses :func:`line_tdp` once :func:`moorline.kernels.cache.warm` has compiled (or
+loaded) it, never compiling it in a step; the compiled advance computes the touchdown point
+of its results with :func:`tdp_into`.
 """
 from __future__ import annotations
 
@@ -22,8 +23,7 @@ WARM: list[bool] = []
 @kernel
 def line_tdp(positions, tension, node_force, mudline):
     """Segment lengths (n_seg,) [m], TDP position (3,) [m] and the internal force there
-    (3,) [N] (toward the fairlead) of a solved state; the TDP is on the last segment j
-    with z[j] <= mudline < z[j + 1], interpolated linearly, else the padeye."""
+    (3,) [N] (toward the fairlead) of a solved state (:func:`tdp_into`)."""
     n = positions.shape[0]
     length = np.empty(n - 1)
     for i in range(n - 1):
@@ -31,9 +31,22 @@ def line_tdp(positions, tension, node_force, mudline):
         dy = positions[i + 1, 1] - positions[i, 1]
         dz = positions[i + 1, 2] - positions[i, 2]
         # numpy's einsum('ij,ij->i') over rows of 3 sums x and z first (two SIMD lanes,
-        # then the tail): the same order here, so the lengths are its bit for bit
+        # then the tail): the same order here, so the lengths are its bit for bit (and
+        # those of the loads' geometry, moorline.kernels.loads.geometry)
         length[i] = math.sqrt((dx * dx + dz * dz) + dy * dy)
     tdp, force = np.empty(3), np.empty(3)
+    tdp_into(positions, tension, node_force, length, mudline, tdp, force)
+    return length, tdp, force
+
+
+@inlined
+def tdp_into(positions, tension, node_force, length, mudline, tdp, force):
+    """The TDP position (3,) [m] and the internal force there (3,) [N] (toward the
+    fairlead) of a solved state with segment lengths ``length``, into ``tdp`` and
+    ``force``: on the last segment j with z[j] <= mudline < z[j + 1], interpolated
+    linearly, else the padeye. (Also the compiled advance's, at the end of its steps:
+    :mod:`moorline.kernels.advance`.)"""
+    n = positions.shape[0]
     j = -1
     for i in range(n - 2, -1, -1):
         if positions[i, 2] <= mudline < positions[i + 1, 2]:
@@ -42,14 +55,13 @@ def line_tdp(positions, tension, node_force, mudline):
     if j < 0:
         for c in range(3):
             tdp[c], force[c] = positions[0, c], node_force[0, c]
-        return length, tdp, force
+        return
     t = (mudline - positions[j, 2]) / (positions[j + 1, 2] - positions[j, 2])
     s = 1 - t
     for c in range(3):
         tdp[c] = s * positions[j, c] + t * positions[j + 1, c]
         force[c] = (s * _node_tension(positions, tension, node_force, length, j, c)
                     + t * _node_tension(positions, tension, node_force, length, j + 1, c))
-    return length, tdp, force
 
 
 @inlined

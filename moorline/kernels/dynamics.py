@@ -129,7 +129,8 @@ class CompiledAdvance:
         r = 4 * n - 1                             # out's rows: the state, then the result's
         self._state_rows = slice(0, r)
         self._result_rows = (slice(0, n), slice(r, r + n), slice(r + n, r + 2 * n),
-                             slice(r + 2 * n, r + 3 * n), r + 3 * n, r + 3 * n + 1)
+                             slice(r + 2 * n, r + 3 * n), r + 3 * n, r + 3 * n + 1,
+                             r + 3 * n + 2, r + 3 * n + 3)
         self._model = model
         self._reach = reach_of(model)
         self._fixed: tuple = (None, None, None, None)
@@ -190,7 +191,7 @@ class CompiledAdvance:
         ``to_point``, ``inputs`` its arguments after ``dt_max``; ``path`` the Python path
         its retries follow, None: the Hermite path of ``to_point``'s inputs)."""
         stepper = self.stepper
-        out, lines = np.empty((self._rows, 3)), np.empty((3, self.nodes - 1))
+        out, lines = np.empty((self._rows, 3)), np.empty((self._kernels.LINE_ROWS, self.nodes - 1))
         while True:
             outcome = entry(stepper.packed_state(state), state.time, time, float(sim.dt_max),
                             *inputs, self._fixed_of(sim), out, lines, self._scratch,
@@ -216,7 +217,7 @@ class CompiledAdvance:
         """The simulator's new state and result after a call that reached ``time`` (the
         result's arrays made when first read, :func:`_result_views`)."""
         (_, done, iterations, residual, evaluations, factorisations, fairlead_tension,
-         anchor_tension) = outcome
+         anchor_tension, tdp_tension) = outcome
         stats = sim.stats
         stats.evaluations += evaluations
         stats.factorisations += factorisations
@@ -225,7 +226,7 @@ class CompiledAdvance:
                                             state.error)
         sim._result = result = compiled_result(
             (_result_views, out, lines, self._result_rows, sim._unstretched, sim._mudline),
-            iterations, residual, time, fairlead_tension, anchor_tension)
+            iterations, residual, time, fairlead_tension, anchor_tension, tdp_tension)
         return result
 
 
@@ -234,8 +235,12 @@ def _result_views(out: np.ndarray, lines: np.ndarray, rows: tuple, unstretched: 
     """The arrays of a result of :meth:`CompiledAdvance._adopt` from the call's ``out``
     and ``lines`` (:mod:`moorline.kernels.advance`; ``rows`` its slices of the state's
     positions, the result's positions and velocities and the node forces, and its rows of
-    the two end forces): (positions, velocities, segment tension, fairlead force, anchor
-    force) and the arguments of :func:`moorline.results._derived`."""
-    positions, own_positions, own_velocities, node_force, fairlead, anchor = rows
-    return ((out[own_positions], out[own_velocities], lines[2], out[fairlead], out[anchor]),
+    the two end forces, the touchdown point and the force there): the fields it gives
+    (its segment lengths for the embedded lengths among them) and the arguments of
+    :func:`moorline.results._derived`."""
+    positions, own_positions, own_velocities, node_force, fairlead, anchor, tdp, force = rows
+    return ({"positions": out[own_positions], "velocities": out[own_velocities],
+             "segment_tension": lines[2], "fairlead_force": out[fairlead],
+             "anchor_force": out[anchor], "tdp_position": out[tdp], "tdp_force": out[force],
+             "_length": lines[3]},
             (out[positions], lines[0], out[node_force], lines[1], unstretched, mudline))

@@ -187,8 +187,10 @@ def _line_views(packed: np.ndarray, node_force: np.ndarray, lines: np.ndarray, r
     :func:`moorline.results._derived` on the call's own rows."""
     _, positions, velocities, nodes, segments, unstretched, mudline = rows
     y, tension, force = packed[positions], lines[0, segments], node_force[nodes]
-    return ((y.copy(), packed[velocities].copy(), tension.copy(), force[-1].copy(),
-             force[0].copy()), (y, tension, force, lines[1, segments], unstretched, mudline))
+    return ({"positions": y.copy(), "velocities": packed[velocities].copy(),
+             "segment_tension": tension.copy(), "fairlead_force": force[-1].copy(),
+             "anchor_force": force[0].copy()},
+            (y, tension, force, lines[1, segments], unstretched, mudline))
 
 
 def compiled_lines(sims, points, order: str) -> CompiledLines | None:
