@@ -361,10 +361,11 @@ def test_two_instances_with_different_configs_stay_independent(fmu):
     assert not np.allclose(alone[0], alone[1])
 
 
-def test_touchdown_outputs_read_when_asked_are_those_of_the_last_step(fmu):
-    """The touchdown point is read from a step's result only when the master asks for it
-    (a floater's master reads the fairlead force alone); asked after any step, or saved
-    in an FMU state without having been asked, it is that step's value."""
+def test_touchdown_outputs_asked_or_saved_are_those_of_the_last_step(fmu):
+    """The touchdown point outputs, asked after any step, or saved in an FMU state without
+    having been asked, are that step's values. The compiled advance computes the
+    touchdown point with the step (cheaper than deriving it from the result when asked,
+    which only results made otherwise do): none is derived here."""
     times = uniform_times(0.1, 3.0)
     positions = FAST.positions(x0_of(CASE), times)
     reference = path_reference(CASE, times, positions)
@@ -393,7 +394,7 @@ def test_touchdown_outputs_read_when_asked_are_those_of_the_last_step(fmu):
                 k_state = k
     finally:
         results._touchdown = derived
-    assert len(computed) == (len(times) - 1) // 7 + 1    # the asked steps and the state
+    assert computed == []                 # every step the compiled advance's
     line.slave.setFMUstate(state)
     np.testing.assert_array_equal(line.outputs(), reference[k_state])
     line.slave.freeFMUstate(state)
