@@ -8,8 +8,8 @@
   per-segment cost relative to the 36-segment line;
 - the kernels' import time, cold compile time and warm-cache load time (fresh processes).
 
-Every figure is the best of ``REPEATS`` runs (a shared machine only ever makes code look
-slower than it is). Run: python benchmarks/bench_dynamics.py
+Every figure is the best of ``REPEATS`` runs, the per-step times of the best of the runs
+that fill 0.5 s (a shared machine only ever makes code look slower than it is). Run: python benchmarks/bench_dynamics.py
 
     python benchmarks/bench_dynamics.py --baseline TREE [--rounds N]
 

@@ -496,8 +496,7 @@ def main(argv=None) -> None:
                                 args.repeat, FEW)
         print(f"    0.10 reading only {', '.join(FEW)}: {few['whole'] * us:5.1f} us per "
               f"doStep (RTF {0.1 / few['whole']:.1f}): floor {few['floor'] * us:4.1f} us, "
-              f"solver {few['solver'] * us:5.1f} us, glue {few['glue'] * us:5.1f} us (the "
-              f"touchdown point is read only when asked for)")
+              f"solver {few['solver'] * us:5.1f} us, glue {few['glue'] * us:5.1f} us")
         if args.system:
             system_rows(Path(tmp), args.repeat)
     print(f"load average {os.getloadavg()[0]:.2f}")
