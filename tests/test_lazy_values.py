@@ -138,9 +138,10 @@ def test_a_systems_line_results_are_lazy_with_the_kernels_tensions():
         compiled += sum(line.stats.retried_steps for line in system.lines) == retried
         for line in system.lines:
             res = line.result
-            given += "fairlead_tension" in res.__dict__ and "positions" not in res.__dict__
+            given += ("tdp_tension" in res.__dict__ and "positions" not in res.__dict__)
             assert res.fairlead_tension == results._magnitude(res.fairlead_force)
             assert res.anchor_tension == results._magnitude(res.anchor_force)
+            assert res.tdp_tension == results._magnitude(res.tdp_force)
             assert not np.shares_memory(res.positions, line.state.positions)
             assert not np.shares_memory(res.velocities, line.state.velocities)
     assert compiled >= 15 and given == compiled * len(system.lines)

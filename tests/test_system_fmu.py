@@ -108,8 +108,8 @@ def test_fmu_equals_the_engine_and_state_restore_repeats(fmu):
 
 def test_line_outputs_are_read_only_when_asked(fmu):
     """A master reading the force and moment alone (a floater's) does not pay for the
-    lines' outputs: no touchdown point is computed; asked after a step, they are that
-    step's (the engine's, 1e-9)."""
+    lines' outputs: no line result makes its arrays (the touchdown point comes with the
+    compiled step); asked after a step, they are that step's (the engine's, 1e-9)."""
     times = np.round(np.arange(0.0, 2.0 + 1e-9, 0.1), 10)
     inputs = poses(times)
     expected = reference("oc4-semi", times, inputs)
@@ -119,9 +119,10 @@ def test_line_outputs_are_read_only_when_asked(fmu):
     lines = [fmu.vr[n] for n in line_names]
     at = [names.index(n) for n in line_names]
     instance = FmuInstance(fmu, "few", inputs=inputs[0], channels=CHANNELS)
-    results = fmu.package().results               # the bundled copy's
-    touchdown, computed = results._touchdown, []
-    results._touchdown = lambda *a: computed.append(1) or touchdown(*a)
+    import importlib
+    lazy = importlib.import_module(fmu.package().__name__ + ".system.compiled")  # bundled
+    views, computed = lazy._line_views, []
+    lazy._line_views = lambda *a: computed.append(1) or views(*a)
     try:
         for k in range(1, len(times)):
             instance.set_inputs(inputs[k - 1])
@@ -132,9 +133,9 @@ def test_line_outputs_are_read_only_when_asked(fmu):
                 assert computed == []
                 np.testing.assert_allclose(instance.slave.getReal(lines), expected[k, at],
                                            rtol=1e-9, atol=1e-9 * np.max(np.abs(expected)))
-                assert len(computed) == 3                 # one touchdown point per line
+                assert len(computed) == 3                 # one result's arrays per line
     finally:
-        results._touchdown = touchdown
+        lazy._line_views = views
     assert len(computed) == 3
     instance.close()
 

@@ -28,7 +28,9 @@ import numpy as np
 
 from .cache import SHIPPED
 from .jit import kernel, spliced
+from .derived import tdp_into
 from .kinematics import body_point_motion
+from .layout import MUDLINE
 from .loads import norm3
 from .paths import TWO, fill_hermite, hermite, hermite_template, within_reach
 from .step import CONVERGED, advance_steps, workspace
@@ -38,17 +40,19 @@ from .step import CONVERGED, advance_steps, workspace
 DONE, OUT_OF_REACH, NOT_CONVERGED = 0, 1, 2
 #: ``reach`` (per line): the rows of :func:`moorline.kernels.paths.reach_of`.
 #: Columns of ``work`` (per line): steps done, iterations and residual of the last step,
-#: evaluations and factorisations of all its steps, and on success the fairlead and anchor
-#: tensions [N] (:func:`moorline.kernels.loads.norm3` of the end forces).
+#: evaluations and factorisations of all its steps, and on success the fairlead, anchor and
+#: touchdown point tensions [N] (:func:`moorline.kernels.loads.norm3` of their forces).
 (DONE_STEPS, ITERATIONS, RESIDUAL, EVALUATIONS, FACTORISATIONS, FAIRLEAD_TENSION,
- ANCHOR_TENSION) = range(7)
-N_WORK = 7
+ ANCHOR_TENSION, TDP_TENSION) = range(8)
+N_WORK = 8
+#: Rows of ``lines``: the segment tension, embedded fraction and length at the end.
+LINE_ROWS = 3
 
 
 @kernel
 def advance_along_poses(state0, times, poses, points, axes, nodes, currents, seg, node,
                         par, cz, cvel, scheme, settings, reach, path, state1, node_force,
-                        lines, work, force, moment):
+                        lines, tdp, work, force, moment):
     """Every line's equal steps from ``times[0]`` to ``times[1]``, ... ``times[-1]`` [s],
     its fairlead the body point ``points[i]`` (body frame) of the pose, rate and
     acceleration ``poses[k]`` (3, 6) at the end of step k (the kinematics' Euler
@@ -57,8 +61,9 @@ def advance_along_poses(state0, times, poses, points, axes, nodes, currents, seg
 
     On success (:data:`DONE`)
     ``state1`` holds the lines' states at ``times[-1]``, ``node_force`` (F - M a) and
-    ``lines`` (tension, embedded fraction) those of each line's last step, ``work`` each
-    line's work, ``force`` (3,) the sum of the fairlead forces (line by line, as numpy's
+    ``lines`` (:data:`LINE_ROWS`) those of each line's last step, ``tdp`` (N, 2, 3) each
+    line's touchdown point and the force there (:func:`moorline.kernels.derived.tdp_into`),
+    ``work`` each line's work, ``force`` (3,) the sum of the fairlead forces (line by line, as numpy's
     sum over the lines) and ``moment`` (3,) their moment about the reference point (the
     pose's position at ``times[-1]``), as :func:`moorline.system.results.moment_of`.
     The status (:data:`DONE`, :data:`OUT_OF_REACH`,
@@ -71,13 +76,13 @@ def advance_along_poses(state0, times, poses, points, axes, nodes, currents, seg
     origin = poses[steps - 1, 0, :3]
     return _advance_lines(state0, times, motions, origin, nodes, currents, seg, node, par,
                           cz, cvel, scheme, settings, reach, path[TWO], state1, node_force,
-                          lines, work, force, moment)
+                          lines, tdp, work, force, moment)
 
 
 @kernel
 def advance_to_pose(state0, times, pose, rate, linear, points, axes, nodes, currents, seg,
                     node, par, cz, cvel, scheme, settings, reach, path, state1, node_force,
-                    lines, work, force, moment):
+                    lines, tdp, work, force, moment):
     """:func:`advance_along_poses` with each fairlead moving from its last position and
     velocity (the state's) to the body point at ``pose`` (6,) with its velocity at the
     pose's ``rate`` (6,), along the cubic Hermite path of
@@ -108,13 +113,13 @@ def advance_to_pose(state0, times, pose, rate, linear, points, axes, nodes, curr
                     motions[k, p, i, q] = motion[p, q]
     return _advance_lines(state0, times, motions, origin, nodes, currents, seg, node, par,
                           cz, cvel, scheme, settings, reach, path[TWO], state1, node_force,
-                          lines, work, force, moment)
+                          lines, tdp, work, force, moment)
 
 
 @spliced
 def _advance_lines(state0, times, motions, origin, nodes, currents, seg, node, par, cz,
-                   cvel, scheme, settings, reach, two, state1, node_force, lines, work, force,
-                   moment):
+                   cvel, scheme, settings, reach, two, state1, node_force, lines, tdp, work,
+                   force, moment):
     """The lines' steps along ``motions`` (steps, 3, N, 3), for both entries; ``origin``
     (3,) the vessel's reference point at the end; ``two`` the exponent 2 (as data, for
     :func:`moorline.kernels.paths.within_reach`)."""
@@ -153,6 +158,12 @@ def _advance_lines(state0, times, motions, origin, nodes, currents, seg, node, p
             return NOT_CONVERGED
         work[i, FAIRLEAD_TENSION] = norm3(node_force[b - 1])
         work[i, ANCHOR_TENSION] = norm3(node_force[a])
+        length = w1s[0]             # the loads' segment lengths at the end positions
+        for j in range(s1 - s0):
+            lines[2, s0 + j] = length[j]
+        tdp_into(state1[r0:r0 + b - a], lines[0, s0:s1], node_force[a:b], lines[2, s0:s1],
+                 par[i, MUDLINE], tdp[i, 0], tdp[i, 1])
+        work[i, TDP_TENSION] = norm3(tdp[i, 1])
         for p in range(3):           # numpy's order: the first line's, then each added
             force[p] = node_force[b - 1, p] if i == 0 else force[p] + node_force[b - 1, p]
         # the moment about the reference point, sum_i a_i x f_i, in the order of
@@ -182,8 +193,8 @@ def warm() -> None:
     lines = (np.zeros((1, 3)), np.array([2, 1, 0]), nodes, currents, np.ones((n - 1, 8)),
              np.ones((n, 3)), par, np.zeros(1), np.zeros((1, 3)), np.zeros((1, 4)),
              np.zeros((1, 4)), np.zeros((1, 5)), hermite_template())
-    outputs = (np.empty((4 * n - 1, 3)), np.empty((n, 3)), np.empty((2, n - 1)),
-               np.empty((1, N_WORK)), np.empty(3), np.empty(3))
+    outputs = (np.empty((4 * n - 1, 3)), np.empty((n, 3)), np.empty((LINE_ROWS, n - 1)),
+               np.empty((1, 2, 3)), np.empty((1, N_WORK)), np.empty(3), np.empty(3))
     advance_along_poses(state, times, np.full((1, 3, 6), np.nan), *lines, *outputs)
     advance_to_pose(state, times, nan, nan.copy(), True, *lines, *outputs)
 

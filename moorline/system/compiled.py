@@ -48,7 +48,7 @@ class CompiledLines:
             r, m = 4 * a - i, b - a
             self._views.append((sim, (slice(r, r + 4 * m - 1), slice(r, r + m),
                                       slice(r + m, r + 2 * m), slice(a, b),
-                                      slice(a - i, b - i - 1), sim._unstretched,
+                                      slice(a - i, b - i - 1), i, sim._unstretched,
                                       sim._mudline)))
         lines = [sim.forces.line for sim in self.sims]
         self.seg = kernel_array(np.concatenate([line.seg for line in lines]))
@@ -69,7 +69,8 @@ class CompiledLines:
         self.settings = kernel_array(np.stack([p[1] for p in packed]))
         self.n_rows = 4 * int(self.nodes[-1]) - len(self.sims)
         self.n_segments = int(self.nodes[-1]) - len(self.sims)
-        self._shapes = ((self.n_rows, 3), (int(self.nodes[-1]), 3), (2, self.n_segments))
+        self._shapes = ((self.n_rows, 3), (int(self.nodes[-1]), 3),
+                        (kernels.LINE_ROWS, self.n_segments), (len(self.sims), 2, 3))
         self._work = np.empty((len(self.sims), kernels.N_WORK))
         self._made: tuple = ()                  # the states of the last call and their array
         self._packed: np.ndarray | None = None
@@ -135,7 +136,8 @@ class CompiledLines:
     def _outputs(self):
         """The arrays a call writes: fresh, but for the work counts (read at once)."""
         return (np.empty(self._shapes[0]), np.empty(self._shapes[1]),
-                np.empty(self._shapes[2]), self._work, np.empty(3), np.empty(3))
+                np.empty(self._shapes[2]), np.empty(self._shapes[3]), self._work, np.empty(3),
+                np.empty(3))
 
     def _advance_along(self, state0, times, poses):
         out = self._outputs()
@@ -160,36 +162,39 @@ class CompiledLines:
         the kernel's); the vessel force."""
         if out is None:
             return None
-        packed, node_force, lines, work, force, moment = out
+        packed, node_force, lines, tdp, work, force, moment = out
         dt = span / n
         made = []
         for (sim, rows), (_, iterations, residual, evaluations, factorisations, fairlead,
-                          anchor) in zip(self._views, work.tolist()):
+                          anchor, touchdown) in zip(self._views, work.tolist()):
             old = sim._state
             state = SimulatorState.on_rows(time, packed[rows[0]], old.step, old.error)
             stats = sim.stats
             stats.evaluations += int(evaluations)
             stats.factorisations += int(factorisations)
             stats.took(dt, n)
-            sim._install(state, compiled_result((_line_views, packed, node_force, lines,
+            sim._install(state, compiled_result((_line_views, packed, node_force, lines, tdp,
                                                  rows), int(iterations), residual, time,
-                                                fairlead, anchor))
+                                                fairlead, anchor, touchdown))
             made.append(state)
         self._made, self._packed = tuple(made), packed
         return force, moment
 
 
-def _line_views(packed: np.ndarray, node_force: np.ndarray, lines: np.ndarray, rows: tuple):
+def _line_views(packed: np.ndarray, node_force: np.ndarray, lines: np.ndarray,
+                tdp: np.ndarray, rows: tuple):
     """The arrays of a line's result of :meth:`CompiledLines._commit` from the call's
     outputs, as :func:`moorline.results.line_result` (``owned``) makes them: copies of
     the shown ones (positions, velocities, segment tension, fairlead and anchor force; the
-    call's arrays are written by nobody later), and the arguments of
+    call's arrays are written by nobody later), the touchdown point, the force there and
+    the segment lengths the call computed, and the arguments of
     :func:`moorline.results._derived` on the call's own rows."""
-    _, positions, velocities, nodes, segments, unstretched, mudline = rows
+    _, positions, velocities, nodes, segments, i, unstretched, mudline = rows
     y, tension, force = packed[positions], lines[0, segments], node_force[nodes]
     return ({"positions": y.copy(), "velocities": packed[velocities].copy(),
              "segment_tension": tension.copy(), "fairlead_force": force[-1].copy(),
-             "anchor_force": force[0].copy()},
+             "anchor_force": force[0].copy(), "tdp_position": tdp[i, 0],
+             "tdp_force": tdp[i, 1], "_length": lines[2, segments]},
             (y, tension, force, lines[1, segments], unstretched, mudline))
 
 
