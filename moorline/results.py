@@ -30,11 +30,15 @@ class LineResult:
     residual : float  [N]  largest nodal force residual left.
     time : float  [s]
     velocities : ndarray (n_nodes, 3) or None  [m/s]
+    fairlead_tension, anchor_tension, tdp_tension : float  [N]  the magnitudes of the
+        three forces, ``sqrt((x x + z z) + y y)`` in IEEE doubles (:func:`_magnitude`: the
+        same bits on every machine).
 
     A result made by :func:`line_result` computes the TDP and the embedded lengths when one
     of them is first read (from its own copies of the solution): a time loop that reads only
     the end forces does not pay for them, one that reads the TDP (an FMU) not for the
-    embedded lengths. It pickles, compares and copies as any other.
+    embedded lengths. A result of the compiled advance (:func:`compiled_result`) makes even
+    its arrays when the first is read. It pickles, compares and copies as any other.
     It is a frozen value: its fields cannot be rebound (``dataclasses.replace`` makes a
     changed copy).
     """
@@ -236,11 +240,13 @@ def compiled_result(views: tuple, iterations: int, residual: float, time: float,
     """The :class:`LineResult` of :func:`line_result` (``owned``) from the compiled
     advance's output arrays (:mod:`moorline.kernels.advance`: its copies are the result's
     own, written by nobody later), given its end tensions [N] and, where the call
-    computed its touchdown point, the tension there (:func:`_magnitude`'s arithmetic). ``views`` is a maker and its arguments, called when the first array is
-    read: the maker gives a dict of the fields it makes (at least :data:`_SHOWN`; the
-    touchdown point's too, with the segment lengths as ``_length``, where the call
-    computed them) and the arguments of :func:`_derived` (positions, tension, node force,
-    fraction, unstretched, mudline)."""
+    computed its touchdown point, the tension there (:func:`_magnitude`'s arithmetic).
+
+    ``views`` is a maker and its arguments, called when the first array is read: the
+    maker gives a dict of the fields it makes (at least :data:`_SHOWN`; the touchdown
+    point's too, with the segment lengths as ``_length``, where the call computed them)
+    and the arguments of :func:`_derived` (positions, tension, node force, fraction,
+    unstretched, mudline)."""
     result = LineResult.__new__(LineResult)
     own = result.__dict__
     own.update(iterations=iterations, residual=residual, time=time,

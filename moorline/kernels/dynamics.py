@@ -191,7 +191,8 @@ class CompiledAdvance:
         ``to_point``, ``inputs`` its arguments after ``dt_max``; ``path`` the Python path
         its retries follow, None: the Hermite path of ``to_point``'s inputs)."""
         stepper = self.stepper
-        out, lines = np.empty((self._rows, 3)), np.empty((self._kernels.LINE_ROWS, self.nodes - 1))
+        out = np.empty((self._rows, 3))
+        lines = np.empty((self._kernels.LINE_ROWS, self.nodes - 1))
         while True:
             outcome = entry(stepper.packed_state(state), state.time, time, float(sim.dt_max),
                             *inputs, self._fixed_of(sim), out, lines, self._scratch,
