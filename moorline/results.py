@@ -236,11 +236,13 @@ def line_result(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarr
 
 def compiled_result(views: tuple, iterations: int, residual: float, time: float,
                     fairlead_tension: float, anchor_tension: float,
-                    tdp_tension: float | None = None) -> LineResult:
+                    tdp_tension: float | None = None, embedded_length: float | None = None,
+                    embedded_unstretched_length: float | None = None) -> LineResult:
     """The :class:`LineResult` of :func:`line_result` (``owned``) from the compiled
     advance's output arrays (:mod:`moorline.kernels.advance`: its copies are the result's
     own, written by nobody later), given its end tensions [N] and, where the call
-    computed its touchdown point, the tension there (:func:`_magnitude`'s arithmetic).
+    computed them, the tension at its touchdown point (:func:`_magnitude`'s arithmetic)
+    and its embedded lengths [m] (:func:`_embedded`'s).
 
     ``views`` is a maker and its arguments, called when the first array is read: the
     maker gives a dict of the fields it makes (at least :data:`_SHOWN`; the touchdown
@@ -253,6 +255,9 @@ def compiled_result(views: tuple, iterations: int, residual: float, time: float,
                fairlead_tension=fairlead_tension, anchor_tension=anchor_tension, _views=views)
     if tdp_tension is not None:
         own["tdp_tension"] = tdp_tension
+    if embedded_length is not None:
+        own["embedded_length"] = embedded_length
+        own["embedded_unstretched_length"] = embedded_unstretched_length
     return result
 
 
@@ -309,9 +314,16 @@ def _touchdown(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarra
 
 
 def _embedded(length: np.ndarray, fraction: np.ndarray, unstretched: np.ndarray):
-    """The embedded stretched and unstretched lengths [m]: numpy's dot products of the
-    segment lengths and the unstretched lengths with the embedded fractions."""
-    return float(np.dot(length, fraction)), float(np.dot(unstretched, fraction))
+    """The embedded stretched and unstretched lengths [m]: the sums over the segments, in
+    order, of each segment's length times its embedded fraction, every product and sum
+    rounded in IEEE doubles, as the compiled advance sums them
+    (:func:`moorline.kernels.derived.embedded_lengths`): the same bits on every machine
+    (numpy's ``dot`` would use the BLAS, whose fused multiply-adds depend on the CPU)."""
+    stretched = unstretched_sum = 0.0
+    for ell, f, u in zip(length.tolist(), fraction.tolist(), unstretched.tolist()):
+        stretched += ell * f
+        unstretched_sum += u * f
+    return stretched, unstretched_sum
 
 
 def _derived_numpy(positions: np.ndarray, tension: np.ndarray, node_force: np.ndarray,

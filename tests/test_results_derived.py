@@ -1,6 +1,6 @@
 """The derived fields of a line result (TDP position and force, embedded lengths,
-:func:`moorline.results._derived`) are what the straightforward numpy expressions give, bit
-for bit: on the results of a Case A and a Case D run and on perturbed states that put the
+:func:`moorline.results._derived`) are what the straightforward numpy expressions give (the
+embedded lengths: the products summed in order), bit for bit: on the results of a Case A and a Case D run and on perturbed states that put the
 mudline crossing everywhere (none, at either end node, inside). Both ways of computing them:
 the compiled kernel (:mod:`moorline.kernels.derived`, used once the kernels are warmed) and
 the numpy/Python-float reference :func:`moorline.results._derived_numpy`."""
@@ -39,7 +39,14 @@ def derived_by_numpy(positions, tension, node_force, fraction, unstretched, mudl
         t = (mudline - z[j]) / (z[j + 1] - z[j])
         tdp = (1 - t) * positions[j] + t * positions[j + 1]
         force = (1 - t) * node_tension(j) + t * node_tension(j + 1)
-    return tdp, force, float(np.dot(length, fraction)), float(np.dot(unstretched, fraction))
+    # the embedded lengths: the products summed in order, each rounded (the definition,
+    # the same bits on every machine; numpy's BLAS dot may fuse multiply-adds)
+    stretched = unstretched_sum = 0.0
+    for j in range(len(fraction)):
+        stretched += float(length[j]) * float(fraction[j])
+        unstretched_sum += float(unstretched[j]) * float(fraction[j])
+    assert stretched == pytest.approx(np.dot(length, fraction), rel=1e-14, abs=1e-12)
+    return tdp, force, stretched, unstretched_sum
 
 
 def assert_bitwise(args):
@@ -86,23 +93,27 @@ def captured_states(model, steps, monkeypatch):
 
 
 def test_the_touchdown_point_read_first_is_computed_without_the_embedded_lengths(case):
-    """A result whose TDP is read first computes it alone (what an FMU serves); the embedded
-    lengths read later, or first on another result of the same state, are the same bits."""
+    """A result of :func:`results.line_result` whose TDP is read first computes it alone
+    (the embedded lengths later from the segment lengths kept); read in either order, or
+    given by the compiled advance, the fields are the same bits."""
     warm()
     sim = LineSimulator(case("A"), backend="numba")
     x0 = sim.initialise().positions[-1].copy()
     res = sim.advance(0.1, x0 + [0.5, 0.0, 0.0])
-    assert "_pending" not in res.__dict__ and "positions" not in res.__dict__
     res.positions               # a compiled advance's result makes its views when first read
-    twin = results.line_result(*res.__dict__["_pending"])
-    tdp_first = [res.tdp_position, res.tdp_force, res.tdp_tension]
-    assert "embedded_length" not in res.__dict__ and "_pending" in res.__dict__
-    lengths = [res.embedded_length, res.embedded_unstretched_length]
-    assert "_pending" not in res.__dict__ and "_length" not in res.__dict__
+    pending = res.__dict__["_pending"]
+    tdp_first, twin = results.line_result(*pending), results.line_result(*pending)
+    first = [tdp_first.tdp_position, tdp_first.tdp_force, tdp_first.tdp_tension]
+    assert "embedded_length" not in tdp_first.__dict__ and "_pending" in tdp_first.__dict__
+    lengths = [tdp_first.embedded_length, tdp_first.embedded_unstretched_length]
+    assert "_pending" not in tdp_first.__dict__ and "_length" not in tdp_first.__dict__
     embedded_first = [twin.embedded_length, twin.embedded_unstretched_length]
-    assert np.array(lengths).tobytes() == np.array(embedded_first).tobytes()
-    for a, b in zip(tdp_first, [twin.tdp_position, twin.tdp_force, twin.tdp_tension]):
-        assert np.asarray(a).tobytes() == np.asarray(b).tobytes()
+    given = [res.embedded_length, res.embedded_unstretched_length]
+    assert np.array(lengths).tobytes() == np.array(embedded_first).tobytes() == \
+        np.array(given).tobytes()
+    for a, b, c in zip(first, [twin.tdp_position, twin.tdp_force, twin.tdp_tension],
+                       [res.tdp_position, res.tdp_force, res.tdp_tension]):
+        assert np.asarray(a).tobytes() == np.asarray(b).tobytes() == np.asarray(c).tobytes()
     assert lengths[0] > 0.0
 
 

@@ -29,9 +29,9 @@ import math
 
 import numpy as np
 
-from .derived import tdp_into
+from .derived import embedded_lengths, tdp_into
 from .jit import spliced, unmanaged
-from .layout import MUDLINE
+from .layout import MUDLINE, L
 from .loads import norm3
 from .paths import (HERMITE, KIND, N_PATH, P1, THREE, TWO, V1, fairlead_motion,
                     fill_hermite, hermite_template, within_reach)
@@ -131,13 +131,14 @@ def along_path(state0, start, time, dt_max, path, fixed, out, lines, scratch,
     fairlead on the packed ``path``; (status, steps done, iterations and residual of the
     last step tried, evaluations, factorisations, and on success the fairlead, anchor and
     touchdown point tensions [N], the magnitudes of their forces as
-    :func:`moorline.results._magnitude` computes them)."""
+    :func:`moorline.results._magnitude` computes them, and the embedded stretched and
+    unstretched lengths [m], :func:`moorline.kernels.derived.embedded_lengths`)."""
     if not (time > start and time - start < math.inf):
-        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0, 0.0
+        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0, 0.0, 0.0, 0.0
     _, times, motions = _scratch(scratch)
     steps = _times(start, time, dt_max, times)
     if steps < 0:
-        return MORE_STEPS, -steps, 0, 0.0, 0, 0, 0.0, 0.0, 0.0
+        return MORE_STEPS, -steps, 0, 0.0, 0, 0, 0.0, 0.0, 0.0, 0.0, 0.0
     for k in range(steps):
         fairlead_motion(path, times[k + 1], motions[k])
     end = motions[steps - 1, 0]
@@ -154,14 +155,14 @@ def to_point(state0, start, time, dt_max, x, y, z, vx, vy, vz, linear, fixed, ou
     :class:`~moorline.dynamics.paths.FairleadPath`, or, when ``linear``, along the chord
     (:meth:`FairleadPath.linear`)."""
     if not (time > start and time - start < math.inf):
-        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0, 0.0
+        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0, 0.0, 0.0, 0.0
     n = (state0.shape[0] + 1) // 4
     if not linear and not (math.isfinite(vx) and math.isfinite(vy) and math.isfinite(vz)):
-        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0, 0.0
+        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0, 0.0, 0.0, 0.0
     path, times, motions = _scratch(scratch)
     steps = _times(start, time, dt_max, times)
     if steps < 0:
-        return MORE_STEPS, -steps, 0, 0.0, 0, 0, 0.0, 0.0, 0.0
+        return MORE_STEPS, -steps, 0, 0.0, 0, 0, 0.0, 0.0, 0.0, 0.0, 0.0
     path[KIND] = HERMITE
     path[TWO], path[THREE] = fixed[EXPONENTS], fixed[EXPONENTS + 1]
     path[P1], path[P1 + 1], path[P1 + 2] = x, y, z
@@ -180,12 +181,13 @@ def to_point(state0, start, time, dt_max, x, y, z, vx, vy, vz, linear, fixed, ou
 def _steps(state0, times, motions, fixed, out, lines, w33n, w33s, w3n, w3s, w1s,
            dstrength, piv, flags, s33, s3, x, y, z):
     """The reach check of the end point (x, y, z) [m], the steps, and on success the
-    result's copies, end tensions and touchdown point (the segment lengths at the end
-    positions are the last evaluation's: :func:`moorline.kernels.step.step_into`)."""
+    result's copies, end tensions, touchdown point and embedded lengths (the segment
+    lengths at the end positions are the last evaluation's:
+    :func:`moorline.kernels.step.step_into`)."""
     n = (state0.shape[0] + 1) // 4
     scheme, settings, reach, seg, node, par, cz, cvel = _unpack(fixed)
     if not within_reach(reach, fixed[EXPONENTS], x, y, z):
-        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0, 0.0
+        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0, 0.0, 0.0, 0.0
     r = 4 * n - 1
     node_force = out[r + 2 * n:r + 3 * n]
     status, done, iterations, residual, evaluations, factorisations = advance_steps(
@@ -194,7 +196,7 @@ def _steps(state0, times, motions, fixed, out, lines, w33n, w33s, w3n, w3s, w1s,
         s33, s3)
     if status != CONVERGED:
         return (status, done, iterations, residual, evaluations, factorisations, 0.0, 0.0,
-                0.0)
+                0.0, 0.0, 0.0)
     for i in range(n):
         for p in range(3):
             out[r + i, p] = out[i, p]
@@ -208,8 +210,10 @@ def _steps(state0, times, motions, fixed, out, lines, w33n, w33s, w3n, w3s, w1s,
         lines[3, j] = length[j]
     tdp_into(out[:n], lines[0], node_force, lines[3], par[MUDLINE], out[r + 3 * n + 2],
              out[r + 3 * n + 3])
+    stretched, unstretched = embedded_lengths(lines[3], lines[1], seg[:, L])
     return (status, done, iterations, residual, evaluations, factorisations,
-            norm3(node_force[n - 1]), norm3(node_force[0]), norm3(out[r + 3 * n + 3]))
+            norm3(node_force[n - 1]), norm3(node_force[0]), norm3(out[r + 3 * n + 3]),
+            stretched, unstretched)
 
 
 def warm(line, workspace) -> None:

@@ -1,8 +1,8 @@
 """Compiled derived fields of a line result: the segment lengths and the touchdown point
 (TDP) with the line's internal force there, the compiled counterpart of
 :func:`moorline.results._derived_numpy` (the same IEEE operations in the same order: held
-to it bit for bit by tests/test_results_derived.py). The embedded lengths stay numpy's
-dot products (BLAS sums in its own order), in :func:`moorline.results._derived`.
+to it bit for bit by tests/test_results_derived.py), and the embedded lengths
+(:func:`embedded_lengths`, :func:`moorline.results._embedded`'s sums).
 
 A result uses :func:`line_tdp` once :func:`moorline.kernels.cache.warm` has compiled (or
 loaded) it, never compiling it in a step; the compiled advance computes the touchdown point
@@ -62,6 +62,18 @@ def tdp_into(positions, tension, node_force, length, mudline, tdp, force):
         tdp[c] = s * positions[j, c] + t * positions[j + 1, c]
         force[c] = (s * _node_tension(positions, tension, node_force, length, j, c)
                     + t * _node_tension(positions, tension, node_force, length, j + 1, c))
+
+
+@inlined
+def embedded_lengths(length, fraction, unstretched):
+    """The embedded stretched and unstretched lengths [m] of segments of lengths
+    ``length`` and ``unstretched`` and embedded fractions ``fraction``: the sums in order
+    of the products, as :func:`moorline.results._embedded` computes them, bit for bit."""
+    stretched = unstretched_sum = 0.0
+    for j in range(length.shape[0]):
+        stretched += length[j] * fraction[j]
+        unstretched_sum += unstretched[j] * fraction[j]
+    return stretched, unstretched_sum
 
 
 @inlined

@@ -218,7 +218,7 @@ class CompiledAdvance:
         """The simulator's new state and result after a call that reached ``time`` (the
         result's arrays made when first read, :func:`_result_views`)."""
         (_, done, iterations, residual, evaluations, factorisations, fairlead_tension,
-         anchor_tension, tdp_tension) = outcome
+         anchor_tension, tdp_tension, embedded, embedded_unstretched) = outcome
         stats = sim.stats
         stats.evaluations += evaluations
         stats.factorisations += factorisations
@@ -227,7 +227,8 @@ class CompiledAdvance:
                                             state.error)
         sim._result = result = compiled_result(
             (_result_views, out, lines, self._result_rows, sim._unstretched, sim._mudline),
-            iterations, residual, time, fairlead_tension, anchor_tension, tdp_tension)
+            iterations, residual, time, fairlead_tension, anchor_tension, tdp_tension,
+            embedded, embedded_unstretched)
         return result
 
 

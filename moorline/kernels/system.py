@@ -27,10 +27,10 @@ from pathlib import Path
 import numpy as np
 
 from .cache import SHIPPED
+from .derived import embedded_lengths, tdp_into
 from .jit import kernel, spliced
-from .derived import tdp_into
 from .kinematics import body_point_motion
-from .layout import MUDLINE
+from .layout import MUDLINE, L
 from .loads import norm3
 from .paths import TWO, fill_hermite, hermite, hermite_template, within_reach
 from .step import CONVERGED, advance_steps, workspace
@@ -41,10 +41,12 @@ DONE, OUT_OF_REACH, NOT_CONVERGED = 0, 1, 2
 #: ``reach`` (per line): the rows of :func:`moorline.kernels.paths.reach_of`.
 #: Columns of ``work`` (per line): steps done, iterations and residual of the last step,
 #: evaluations and factorisations of all its steps, and on success the fairlead, anchor and
-#: touchdown point tensions [N] (:func:`moorline.kernels.loads.norm3` of their forces).
+#: touchdown point tensions [N] (:func:`moorline.kernels.loads.norm3` of their forces) and
+#: the embedded stretched and unstretched lengths [m]
+#: (:func:`moorline.kernels.derived.embedded_lengths`).
 (DONE_STEPS, ITERATIONS, RESIDUAL, EVALUATIONS, FACTORISATIONS, FAIRLEAD_TENSION,
- ANCHOR_TENSION, TDP_TENSION) = range(8)
-N_WORK = 8
+ ANCHOR_TENSION, TDP_TENSION, EMBEDDED, EMBEDDED_UNSTRETCHED) = range(10)
+N_WORK = 10
 #: Rows of ``lines``: the segment tension, embedded fraction and length at the end.
 LINE_ROWS = 3
 
@@ -164,6 +166,8 @@ def _advance_lines(state0, times, motions, origin, nodes, currents, seg, node, p
         tdp_into(state1[r0:r0 + b - a], lines[0, s0:s1], node_force[a:b], lines[2, s0:s1],
                  par[i, MUDLINE], tdp[i, 0], tdp[i, 1])
         work[i, TDP_TENSION] = norm3(tdp[i, 1])
+        work[i, EMBEDDED], work[i, EMBEDDED_UNSTRETCHED] = embedded_lengths(
+            lines[2, s0:s1], lines[1, s0:s1], seg[s0:s1, L])
         for p in range(3):           # numpy's order: the first line's, then each added
             force[p] = node_force[b - 1, p] if i == 0 else force[p] + node_force[b - 1, p]
         # the moment about the reference point, sum_i a_i x f_i, in the order of

@@ -166,7 +166,8 @@ class CompiledLines:
         dt = span / n
         made = []
         for (sim, rows), (_, iterations, residual, evaluations, factorisations, fairlead,
-                          anchor, touchdown) in zip(self._views, work.tolist()):
+                          anchor, touchdown, embedded, unstretched) in zip(self._views,
+                                                                           work.tolist()):
             old = sim._state
             state = SimulatorState.on_rows(time, packed[rows[0]], old.step, old.error)
             stats = sim.stats
@@ -175,7 +176,8 @@ class CompiledLines:
             stats.took(dt, n)
             sim._install(state, compiled_result((_line_views, packed, node_force, lines, tdp,
                                                  rows), int(iterations), residual, time,
-                                                fairlead, anchor, touchdown))
+                                                fairlead, anchor, touchdown, embedded,
+                                                unstretched))
             made.append(state)
         self._made, self._packed = tuple(made), packed
         return force, moment
