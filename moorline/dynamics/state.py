@@ -43,9 +43,9 @@ class SimulatorState:
         return state
 
     def packed(self) -> np.ndarray | None:
-        """The array of :meth:`on_rows` this state's arrays are rows of; None for another
-        state, or where one of its arrays has been rebound since (written into, they
-        write into it)."""
+        """The array of :meth:`on_rows` this state's arrays are rows of (writing into
+        them writes into it); None for a state made otherwise, or once one of its arrays
+        has been rebound."""
         own = self.__dict__
         packed = own.get("_packed")
         if packed is None:

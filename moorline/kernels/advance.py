@@ -13,10 +13,11 @@ packs one), then the result's copies of the positions and velocities (n rows eac
 node forces F - M a (n rows), the fairlead force, the anchor force, the touchdown point
 and the line's force there (one row each, :func:`moorline.kernels.derived.tdp_into`);
 ``lines`` (4, n - 1): the segment tension, embedded fraction, the result's copy of the
-tension and the segment lengths at the end; ``scratch`` (:func:`scratch_for`) for the step ends and motions; the stepper's
-workspace (:func:`moorline.kernels.step.workspace`). The entries allocate nothing, so
-they are compiled without numba's reference counting (:func:`moorline.kernels.jit.unmanaged`:
-their call from Python costs half as much per array).
+tension and the segment lengths at the end; ``scratch`` (:func:`scratch_for`) for the step
+ends and motions; the stepper's workspace (:func:`moorline.kernels.step.workspace`). The
+entries allocate nothing, so they are compiled without numba's reference counting
+(:func:`moorline.kernels.jit.unmanaged`: their call from Python costs half as much per
+array).
 
 A call that cannot be made here (the end point out of reach or not finite, a velocity not
 finite, the end time not after the start) returns :data:`REFUSED` having written nothing:
@@ -30,7 +31,7 @@ import math
 import numpy as np
 
 from .derived import embedded_lengths, tdp_into
-from .jit import spliced, unmanaged
+from .jit import inlined, spliced, unmanaged
 from .layout import MUDLINE, L
 from .loads import norm3
 from .paths import (HERMITE, KIND, N_PATH, P1, THREE, TWO, V1, fairlead_motion,
@@ -134,11 +135,11 @@ def along_path(state0, start, time, dt_max, path, fixed, out, lines, scratch,
     :func:`moorline.results._magnitude` computes them, and the embedded stretched and
     unstretched lengths [m], :func:`moorline.kernels.derived.embedded_lengths`)."""
     if not (time > start and time - start < math.inf):
-        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return _unfinished(REFUSED, 0, 0, 0.0, 0, 0)
     _, times, motions = _scratch(scratch)
     steps = _times(start, time, dt_max, times)
     if steps < 0:
-        return MORE_STEPS, -steps, 0, 0.0, 0, 0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return _unfinished(MORE_STEPS, -steps, 0, 0.0, 0, 0)
     for k in range(steps):
         fairlead_motion(path, times[k + 1], motions[k])
     end = motions[steps - 1, 0]
@@ -155,14 +156,14 @@ def to_point(state0, start, time, dt_max, x, y, z, vx, vy, vz, linear, fixed, ou
     :class:`~moorline.dynamics.paths.FairleadPath`, or, when ``linear``, along the chord
     (:meth:`FairleadPath.linear`)."""
     if not (time > start and time - start < math.inf):
-        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return _unfinished(REFUSED, 0, 0, 0.0, 0, 0)
     n = (state0.shape[0] + 1) // 4
     if not linear and not (math.isfinite(vx) and math.isfinite(vy) and math.isfinite(vz)):
-        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return _unfinished(REFUSED, 0, 0, 0.0, 0, 0)
     path, times, motions = _scratch(scratch)
     steps = _times(start, time, dt_max, times)
     if steps < 0:
-        return MORE_STEPS, -steps, 0, 0.0, 0, 0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return _unfinished(MORE_STEPS, -steps, 0, 0.0, 0, 0)
     path[KIND] = HERMITE
     path[TWO], path[THREE] = fixed[EXPONENTS], fixed[EXPONENTS + 1]
     path[P1], path[P1 + 1], path[P1 + 2] = x, y, z
@@ -177,6 +178,14 @@ def to_point(state0, start, time, dt_max, x, y, z, vx, vy, vz, linear, fixed, ou
                   w3n, w3s, w1s, dstrength, piv, flags, s33, s3, x, y, z)
 
 
+@inlined
+def _unfinished(status, done, iterations, residual, evaluations, factorisations):
+    """The outcome of a call that did not reach its end: its first six entries, and no
+    tensions or embedded lengths (zeros)."""
+    return (status, done, iterations, residual, evaluations, factorisations, 0.0, 0.0, 0.0,
+            0.0, 0.0)
+
+
 @spliced
 def _steps(state0, times, motions, fixed, out, lines, w33n, w33s, w3n, w3s, w1s,
            dstrength, piv, flags, s33, s3, x, y, z):
@@ -187,7 +196,7 @@ def _steps(state0, times, motions, fixed, out, lines, w33n, w33s, w3n, w3s, w1s,
     n = (state0.shape[0] + 1) // 4
     scheme, settings, reach, seg, node, par, cz, cvel = _unpack(fixed)
     if not within_reach(reach, fixed[EXPONENTS], x, y, z):
-        return REFUSED, 0, 0, 0.0, 0, 0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return _unfinished(REFUSED, 0, 0, 0.0, 0, 0)
     r = 4 * n - 1
     node_force = out[r + 2 * n:r + 3 * n]
     status, done, iterations, residual, evaluations, factorisations = advance_steps(
@@ -195,8 +204,7 @@ def _steps(state0, times, motions, fixed, out, lines, w33n, w33s, w3n, w3s, w1s,
         node_force, lines[0], lines[1], w33n, w33s, w3n, w3s, w1s, dstrength, piv, flags,
         s33, s3)
     if status != CONVERGED:
-        return (status, done, iterations, residual, evaluations, factorisations, 0.0, 0.0,
-                0.0, 0.0, 0.0)
+        return _unfinished(status, done, iterations, residual, evaluations, factorisations)
     for i in range(n):
         for p in range(3):
             out[r + i, p] = out[i, p]
